@@ -12,7 +12,8 @@ from hypothesis import strategies as st
 from scipy.integrate import quad, quad_vec
 from scipy.signal import argrelextrema
 
-from wheelrail import InputError
+from wheelrail import InputError, TrackModel
+from wheelrail.fitting import fit_receptance
 from wheelrail.paper import TABLE1
 from wheelrail.receptance import (
     WEB_BENDING_FACTOR,
@@ -500,7 +501,9 @@ _CROSS_XFAIL = (
     "3934 Hz; no other point over 6 dB): the model's trough is at 3918 Hz and -199.3 dB, Table "
     "2's at 3908 Hz and -192.0 dB.  The fit's zero there lies in the right half-plane (damping "
     "ratio -0.009) and its phase departs from the model's by 18-149 degrees over 3757-3971 Hz, "
-    "against < 10 degrees below 3650 Hz and above 4150 Hz (rms 0.67 dB, 99.2 % within 3 dB pass)"
+    "against < 10 degrees below 3650 Hz and above 4150 Hz (rms 0.67 dB, 99.2 % within 3 dB pass). "
+    "Table 2's trough is the signature of an absolute-error fit, not of the model: see "
+    "test_fit_weighting_decides_the_cross_trough and docs/receptance.md"
 )
 
 
@@ -515,6 +518,95 @@ _CROSS_XFAIL = (
 def test_lateral_max_error_against_table2(lateral, name: str) -> None:
     # issue 3 acceptance: within 6 dB at every frequency
     err = _db_error(lateral[name], name)
+    assert np.max(np.abs(err)) <= 6.0, f"max {np.max(np.abs(err)):.2f} dB"
+
+
+# ----------------------------------------------------------- the alpha_lt trough and Table 2
+#
+# Why the model's alpha_lt trough (-199.3 dB, LHP zero) is not Table 2's (-192.0 dB, RHP zero):
+# the tests below pin the mechanism, so that the one failing acceptance point above is explained
+# by checks that can fail rather than by prose.
+
+
+def _cross_trough(f: np.ndarray, alpha: np.ndarray) -> tuple[float, float]:
+    """(frequency, level in dB) of the deepest point of |alpha| on f."""
+    i = int(np.argmin(np.abs(alpha)))
+    return float(f[i]), float(20.0 * np.log10(np.abs(alpha[i])))
+
+
+def _re_at_im_crossing(f: np.ndarray, alpha: np.ndarray) -> float:
+    """Re alpha where Im alpha changes sign (the bottom of the trough); exactly one crossing."""
+    i = np.flatnonzero(np.diff(np.sign(alpha.imag)))
+    assert i.size == 1, f"Im alpha_lt crosses zero at {f[i]} Hz"
+    return float(alpha[i[0]].real)
+
+
+def test_damping_only_deepens_the_cross_trough_on_the_wrong_side() -> None:
+    # The trough bottom is where Im alpha_lt crosses zero; its depth is |Re alpha_lt| there.
+    # Undamped (all loss factors 1e-6) Re is +0.39e-10 rad/N (-208.4 dB): the waves' own
+    # contribution, on the right-half-plane side like Table 2's.  Rail and pad damping each push
+    # Re down, through zero, to -1.09e-10 at Table 1's values; ballast damping does nothing here.
+    # So with non-negative loss factors Re can never exceed the undamped +0.39e-10, while Table
+    # 2's H_lt crosses with +2.82e-10: 7 times more, on the side no passive damping reaches.
+    f = np.linspace(3850.0, 4000.0, 1501)
+
+    def re(**eta: float) -> float:
+        _, lt, _ = lateral_receptances(f, TrackParameters().replace(**eta))
+        return _re_at_im_crossing(f, lt)
+
+    undamped = re(eta_r=1e-6, eta_p=1e-6, eta_b=1e-6)
+    assert 0.0 < undamped < 0.5e-10, undamped
+    for name, values in (("eta_r", (1e-6, 0.003, 0.01, 0.03)), ("eta_p", (1e-6, 0.1, 0.25, 0.5))):
+        trend = [re(**{name: v}) for v in values]
+        assert np.all(np.diff(trend) < 0.0), (name, trend)
+        assert max(trend) < undamped
+    assert re() < 0.0  # Table 1: left-half-plane side
+    table2 = _re_at_im_crossing(f, table2_response("cross", f))
+    assert table2 > 5.0 * undamped, table2
+
+
+def _zero_near_trough(tf) -> complex:
+    z = np.roots(tf.b)  # rad/s
+    z = z[(z.imag > 2.0 * np.pi * 3800.0) & (z.imag < 2.0 * np.pi * 4000.0)]
+    assert z.size == 1, f"zeros near the trough: {z / (2.0 * np.pi)} Hz"
+    return complex(z[0])
+
+
+def test_table2_cross_zero_is_in_the_right_half_plane() -> None:
+    # The fact the tests below explain: Table 2's H_lt has a zero at 3903.5 Hz with damping ratio
+    # -0.009, so its phase turns the wrong way through the trough.
+    tf = TrackModel.paper().cross
+    z = _zero_near_trough(tf)
+    np.testing.assert_allclose(abs(z) / (2.0 * np.pi), 3903.5, atol=0.5)
+    np.testing.assert_allclose(z.real / abs(z), 0.009, atol=0.0005)
+
+
+@pytest.mark.parametrize("step", [90.0, 99.0, 100.0, 150.0, 200.0])
+def test_fit_weighting_decides_the_cross_trough(step: float) -> None:
+    # Fit this model's alpha_lt at Table 2's order (9, 10) on a coarse linear grid, twice:
+    # with unit weights (an absolute-error fit, MATLAB invfreqs's default) and with the default
+    # relative weights 1/|H|.  The trough is ~1e-10 rad/N in a response of ~1e-8, so an
+    # absolute-error fit barely sees it: it puts the zero in the right half-plane, like Table 2,
+    # and the trough 2-10 dB too shallow.  The relative fit keeps the model's LHP zero and depth.
+    # Vector fitting (deterministic) on five grids, 25-56 points: every one behaves so (measured:
+    # unit weights RHP, damping ratio -0.0036 ... -0.0084, trough -189.6 ... -197.2 dB; relative
+    # LHP, +0.0042 ... +0.0052, -198.0 ... -200.1 dB; model -199.3 dB).
+    fg = np.arange(50.0, 5000.0 + 0.1, step)
+    _, alpha, _ = lateral_receptances(fg)
+    _, lt, _ = lateral_receptances(F)
+    sel = (F > 3700.0) & (F < 4100.0)
+    model_depth = _cross_trough(F[sel], lt[sel])[1]
+    absolute = fit_receptance(fg, alpha, 9, 10, weights=np.ones(fg.size), method="vector-fitting")
+    relative = fit_receptance(fg, alpha, 9, 10, method="vector-fitting")
+    z_abs, z_rel = _zero_near_trough(absolute), _zero_near_trough(relative)
+    assert z_abs.real > 0.0 > z_rel.real
+    d_abs = _cross_trough(F[sel], absolute.freqresp(F[sel]))[1]
+    d_rel = _cross_trough(F[sel], relative.freqresp(F[sel]))[1]
+    assert d_abs > model_depth + 2.0, f"absolute-error fit trough {d_abs:.1f} dB"
+    assert abs(d_rel - model_depth) < 1.5, f"relative fit trough {d_rel:.1f} dB"
+    # ... and the model, fitted the paper's way, meets the acceptance criterion the model itself
+    # misses at two points: within 6 dB of Table 2's H_lt at every frequency (measured 2.3-5.5 dB).
+    err = 20.0 * np.log10(np.abs(absolute.freqresp(F)) / np.abs(table2_response("cross", F)))
     assert np.max(np.abs(err)) <= 6.0, f"max {np.max(np.abs(err)):.2f} dB"
 
 

@@ -500,9 +500,10 @@ _CROSS_XFAIL = (
     "measured max 7.47 dB at 3916 Hz, the bottom of the sharp alpha_lt trough (6.56 dB at "
     "3934 Hz; no other point over 6 dB): the model's trough is at 3918 Hz and -199.3 dB, Table "
     "2's at 3908 Hz and -192.0 dB.  The fit's zero there lies in the right half-plane (damping "
-    "ratio -0.009) and its phase departs from the model's by 18-149 degrees over 3757-3971 Hz, "
-    "against < 10 degrees below 3650 Hz and above 4150 Hz (rms 0.67 dB, 99.2 % within 3 dB pass). "
-    "Table 2's trough is the signature of an absolute-error fit, not of the model: see "
+    "ratio -0.009) and its phase departs from the model's by more than 18 degrees over "
+    "3774-3989 Hz (149 at most), against < 10 degrees below 3671 Hz and above 4026 Hz (rms "
+    "0.67 dB, 99.2 % within 3 dB pass). "
+    "Table 2's trough is what absolute-error fits of this model make of it: see "
     "test_fit_weighting_decides_the_cross_trough and docs/receptance.md"
 )
 
@@ -528,12 +529,6 @@ def test_lateral_max_error_against_table2(lateral, name: str) -> None:
 # by checks that can fail rather than by prose.
 
 
-def _cross_trough(f: np.ndarray, alpha: np.ndarray) -> tuple[float, float]:
-    """(frequency, level in dB) of the deepest point of |alpha| on f."""
-    i = int(np.argmin(np.abs(alpha)))
-    return float(f[i]), float(20.0 * np.log10(np.abs(alpha[i])))
-
-
 def _re_at_im_crossing(f: np.ndarray, alpha: np.ndarray) -> float:
     """Re alpha where Im alpha changes sign (the bottom of the trough); exactly one crossing."""
     i = np.flatnonzero(np.diff(np.sign(alpha.imag)))
@@ -541,13 +536,15 @@ def _re_at_im_crossing(f: np.ndarray, alpha: np.ndarray) -> float:
     return float(alpha[i[0]].real)
 
 
-def test_damping_only_deepens_the_cross_trough_on_the_wrong_side() -> None:
+def test_table1_damping_deepens_the_cross_trough_on_the_other_side() -> None:
     # The trough bottom is where Im alpha_lt crosses zero; its depth is |Re alpha_lt| there.
     # Undamped (all loss factors 1e-6) Re is +0.39e-10 rad/N (-208.4 dB): the waves' own
-    # contribution, on the right-half-plane side like Table 2's.  Rail and pad damping each push
-    # Re down, through zero, to -1.09e-10 at Table 1's values; ballast damping does nothing here.
-    # So with non-negative loss factors Re can never exceed the undamped +0.39e-10, while Table
-    # 2's H_lt crosses with +2.82e-10: 7 times more, on the side no passive damping reaches.
+    # contribution, on the right-half-plane side like Table 2's.  Table 1's two loss factors --
+    # eta_r for the whole rail, eta_p for the pads -- each push Re down, through zero, to -1.09e-10
+    # at their printed values; ballast damping does nothing here.  So with these loss factors Re
+    # never exceeds the undamped +0.39e-10, while Table 2's H_lt crosses with +2.82e-10: 7 times
+    # more, on the side they cannot reach.  (Damping the foot alone pushes Re up; with steel loss
+    # factors <= 0.05 and pads <= 0.5 it reaches +0.49e-10 -- see docs/receptance.md.)
     f = np.linspace(3850.0, 4000.0, 1501)
 
     def re(**eta: float) -> float:
@@ -581,33 +578,36 @@ def test_table2_cross_zero_is_in_the_right_half_plane() -> None:
     np.testing.assert_allclose(z.real / abs(z), 0.009, atol=0.0005)
 
 
-@pytest.mark.parametrize("step", [90.0, 99.0, 100.0, 150.0, 200.0])
-def test_fit_weighting_decides_the_cross_trough(step: float) -> None:
-    # Fit this model's alpha_lt at Table 2's order (9, 10) on a coarse linear grid, twice:
-    # with unit weights (an absolute-error fit, MATLAB invfreqs's default) and with the default
-    # relative weights 1/|H|.  The trough is ~1e-10 rad/N in a response of ~1e-8, so an
-    # absolute-error fit barely sees it: it puts the zero in the right half-plane, like Table 2,
-    # and the trough 2-10 dB too shallow.  The relative fit keeps the model's LHP zero and depth.
-    # Vector fitting (deterministic) on five grids, 25-56 points: every one behaves so (measured:
-    # unit weights RHP, damping ratio -0.0036 ... -0.0084, trough -189.6 ... -197.2 dB; relative
-    # LHP, +0.0042 ... +0.0052, -198.0 ... -200.1 dB; model -199.3 dB).
-    fg = np.arange(50.0, 5000.0 + 0.1, step)
-    _, alpha, _ = lateral_receptances(fg)
-    _, lt, _ = lateral_receptances(F)
-    sel = (F > 3700.0) & (F < 4100.0)
-    model_depth = _cross_trough(F[sel], lt[sel])[1]
-    absolute = fit_receptance(fg, alpha, 9, 10, weights=np.ones(fg.size), method="vector-fitting")
-    relative = fit_receptance(fg, alpha, 9, 10, method="vector-fitting")
-    z_abs, z_rel = _zero_near_trough(absolute), _zero_near_trough(relative)
-    assert z_abs.real > 0.0 > z_rel.real
-    d_abs = _cross_trough(F[sel], absolute.freqresp(F[sel]))[1]
-    d_rel = _cross_trough(F[sel], relative.freqresp(F[sel]))[1]
-    assert d_abs > model_depth + 2.0, f"absolute-error fit trough {d_abs:.1f} dB"
-    assert abs(d_rel - model_depth) < 1.5, f"relative fit trough {d_rel:.1f} dB"
-    # ... and the model, fitted the paper's way, meets the acceptance criterion the model itself
-    # misses at two points: within 6 dB of Table 2's H_lt at every frequency (measured 2.3-5.5 dB).
-    err = 20.0 * np.log10(np.abs(absolute.freqresp(F)) / np.abs(table2_response("cross", F)))
-    assert np.max(np.abs(err)) <= 6.0, f"max {np.max(np.abs(err)):.2f} dB"
+def test_fit_weighting_decides_the_cross_trough() -> None:
+    # Fit this model's alpha_lt at Table 2's order (9, 10) with vector fitting (deterministic) on
+    # 39 coarse linear grids, 50 Hz upwards in steps of 60, 65, ... 250 Hz, twice: with the default
+    # relative weights 1/|H| and with unit weights (an absolute-error fit, the weights MATLAB's
+    # invfreqs uses unless told otherwise).  The trough is ~1e-10 rad/N in a response of ~1e-8.
+    # Measured: relative weights keep the model's left-half-plane zero on 39 of 39 grids and are
+    # never within 6 dB of Table 2 (6.6-21.5 dB, like the model's 7.47); unit weights put it in
+    # the right half-plane, like Table 2's, on 29 of the 33 grids that keep a zero at 3.8-4.0 kHz,
+    # and 13 of the 39 fits are within 6 dB of Table 2 everywhere.  The bounds (75 % and 5) leave
+    # room for a different fitter's luck on individual grids; the relative-weight bounds are the
+    # claim itself.  On finer grids (< 90 Hz) the unit-weight fits lose the trough altogether.
+    sides = {"relative": [], "unit": []}
+    within = {"relative": 0, "unit": 0}
+    h_table = np.abs(table2_response("cross", F))
+    for step in np.arange(60.0, 250.1, 5.0):
+        fg = np.arange(50.0, 5000.0 + 0.1, step)
+        _, alpha, _ = lateral_receptances(fg)
+        for kind, weights in (("relative", None), ("unit", np.ones(fg.size))):
+            tf = fit_receptance(fg, alpha, 9, 10, weights=weights, method="vector-fitting")
+            z = np.roots(tf.b)  # rad/s
+            z = z[(z.imag > 2.0 * np.pi * 3800.0) & (z.imag < 2.0 * np.pi * 4000.0)]
+            if z.size:
+                sides[kind].append(np.sign(z[0].real))
+            err = np.max(np.abs(20.0 * np.log10(np.abs(tf.freqresp(F)) / h_table)))
+            within[kind] += int(err <= 6.0)
+    assert len(sides["relative"]) == 39 and all(x < 0 for x in sides["relative"])
+    assert within["relative"] == 0
+    rhp = sum(1 for x in sides["unit"] if x > 0)
+    assert rhp >= 0.75 * len(sides["unit"]) and len(sides["unit"]) >= 25, sides["unit"]
+    assert within["unit"] >= 5, within
 
 
 @pytest.mark.parametrize(

@@ -9,10 +9,9 @@
 use nalgebra::Complex;
 
 use crate::error::{positive, Error, Result};
-use crate::model::{with_dynamics, Model, Sample, MECH_STATES};
+use crate::model::{Dynamics, Model, Sample, MECH_STATES};
 use crate::simd::F4;
-use crate::track::Realisation;
-use crate::track::TrackDynamics;
+use crate::track::{ModalStep, ModalTrack, Realisation, StageForces, TrackDynamics};
 
 /// RK4's amplification factor R(z) = 1 + z + z^2/2 + z^3/6 + z^4/24 for dy/dt = lambda y, z = lambda dt.
 pub fn rk4_amplification(z: Complex<f64>) -> f64 {
@@ -55,12 +54,22 @@ pub fn stability_limit(model: &Model) -> Result<(f64, Complex<f64>)> {
         Err(Error::RepeatedPole { .. }) => model.clone(),
         Err(e) => return Err(e),
     };
-    let eig = crate::eig::eigenvalues(&modal.static_jacobian()).ok_or_else(|| {
+    let jac = modal.static_jacobian();
+    // States coupled to nothing (the modal form's padding lanes) are eigenvectors with their
+    // diagonal entry as eigenvalue; leaving them out keeps the eigensolver's problem small.
+    let n = jac.nrows();
+    let decoupled = |j: usize| (0..n).all(|i| i == j || (jac[(i, j)] == 0.0 && jac[(j, i)] == 0.0));
+    let (free, coupled): (Vec<usize>, Vec<usize>) = (0..n).partition(|&j| decoupled(j));
+    let reduced = nalgebra::DMatrix::from_fn(coupled.len(), coupled.len(), |i, j| {
+        jac[(coupled[i], coupled[j])]
+    });
+    let mut eig = crate::eig::eigenvalues(&reduced).ok_or_else(|| {
         Error::param(
             "track",
             "the eigenvalues of the linearised model did not converge; cannot check dt",
         )
     })?;
+    eig.extend(free.iter().map(|&j| Complex::new(jac[(j, j)], 0.0)));
     let scale = eig.iter().map(|l| l.norm()).fold(0.0, f64::max);
     let mut best = (f64::INFINITY, Complex::new(0.0, 0.0));
     for &l in eig.iter() {
@@ -271,7 +280,10 @@ impl Model {
         if opts.check_step {
             self.check_step(dt)?;
         }
-        with_dynamics!(self, t => self.run_dispatch(t, roughness, dt, opts, ws, obs))
+        match &self.dynamics {
+            Dynamics::Companion(t) => self.run_dispatch(&**t, roughness, dt, opts, ws, obs),
+            Dynamics::Modal(t) => self.run_modal_dispatch(t, roughness, dt, opts, ws, obs),
+        }
     }
 
     /// Run the step loop compiled for the widest SIMD the CPU offers. The loop is the same code
@@ -364,6 +376,140 @@ impl Model {
         let s = self.sample(out.0, out.1, out.2, xm, roughness[steps]);
         self.guard(&s, steps, dt, limit)?;
         if let Some(j) = x.iter().position(|v| !v.is_finite()) {
+            return Err(Error::Diverged {
+                time: steps as f64 * dt,
+                step: steps,
+                reason: format!("state {j} is not finite"),
+            });
+        }
+        obs.observe(steps, &s);
+        Ok(())
+    }
+
+    /// [`Model::run_dispatch`] for the modal track, stepped in closed form ([`ModalStep`]).
+    fn run_modal_dispatch<O: Observer>(
+        &self,
+        t: &ModalTrack,
+        roughness: &[f64],
+        dt: f64,
+        opts: &RunOptions,
+        ws: &mut Workspace,
+        obs: &mut O,
+    ) -> Result<()> {
+        let step = t.step(dt);
+        #[cfg(target_arch = "x86_64")]
+        {
+            if !opts.portable_simd && std::arch::is_x86_feature_detected!("avx2") {
+                // SAFETY: the CPU supports AVX2, checked just above.
+                return unsafe { self.run_modal_avx2(&step, roughness, dt, opts, ws, obs) };
+            }
+        }
+        self.run_modal_with::<O, wide::f64x4>(&step, roughness, dt, opts, ws, obs)
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    fn run_modal_avx2<O: Observer>(
+        &self,
+        step: &ModalStep,
+        roughness: &[f64],
+        dt: f64,
+        opts: &RunOptions,
+        ws: &mut Workspace,
+        obs: &mut O,
+    ) -> Result<()> {
+        self.run_modal_with::<O, crate::simd::Avx>(step, roughness, dt, opts, ws, obs)
+    }
+
+    /// The step loop of the modal track (`docs/model.md`, "Time stepping"): the same RK4 as
+    /// [`Model::run_with`], with the track's stage outputs taken from [`ModalStep`]'s closed form.
+    /// The stage outputs of step i are known at its start (Y(z_i), from the previous step's
+    /// pass and forces), the four stages are scalar work, and the pass over the modes that
+    /// advances z_(i-1) to z_i runs one step behind, a quarter of the chunks in each stage, where
+    /// it overlaps the contact evaluations (nothing in step i waits for it).
+    #[inline(always)]
+    fn run_modal_with<O: Observer, S: F4>(
+        &self,
+        step: &ModalStep,
+        roughness: &[f64],
+        dt: f64,
+        opts: &RunOptions,
+        ws: &mut Workspace,
+        obs: &mut O,
+    ) -> Result<()> {
+        ws.x.copy_from_slice(&self.static_state());
+        let limit = opts.runaway_factor * self.load;
+        let steps = roughness.len() - 1;
+        let (h2, h6) = (0.5 * dt, dt / 6.0);
+        let (xt, xm) = ws.x.split_at_mut(self.mech);
+        let nc = step.chunks();
+        let cut = [0, nc / 4, nc / 2, (3 * nc) / 4, nc];
+        // y: the stage outputs of the current step; d: D(z) of the state the pending pass
+        // produces; prev: the forces that pass applies.
+        let (mut y, mut d) = step.start(xt);
+        let mut prev = StageForces::default();
+        for i in 0..steps {
+            let pass = i > 0;
+            let mut sums = step.sums::<S>();
+            let e = step.inputs(&prev);
+            let mut f = StageForces::default();
+            let (r0, r1) = (roughness[i], roughness[i + 1]);
+            let rh = 0.5 * (r0 + r1);
+            // Stage 1 at (t_i, x): this is sample i.
+            let s1 = self.sample(y.x[0], y.y[0], y.theta, xm, r0);
+            self.guard(&s1, i, dt, limit)?;
+            obs.observe(i, &s1);
+            (f.fv[0], f.fl[0]) = (s1.fv, s1.fl);
+            let k = self.mech_derivative(xm, &s1, self.load);
+            let mut accm = k;
+            let zm = stage_arg(xm, h2, &k);
+            if pass {
+                step.advance::<S>(xt, cut[0], cut[1], &e, &mut sums);
+            }
+            // Stage 2 at (t_i + dt/2, x + dt/2 k1).
+            let (xr, yr) = step.stage_outputs(1, &y, &f);
+            let s2 = self.sample(xr, yr, 0.0, &zm, rh);
+            (f.fv[1], f.fl[1]) = (s2.fv, s2.fl);
+            let k = self.mech_derivative(&zm, &s2, self.load);
+            accumulate(&mut accm, 2.0, &k);
+            let zm = stage_arg(xm, h2, &k);
+            if pass {
+                step.advance::<S>(xt, cut[1], cut[2], &e, &mut sums);
+            }
+            // Stage 3 at (t_i + dt/2, x + dt/2 k2).
+            let (xr, yr) = step.stage_outputs(2, &y, &f);
+            let s3 = self.sample(xr, yr, 0.0, &zm, rh);
+            (f.fv[2], f.fl[2]) = (s3.fv, s3.fl);
+            let k = self.mech_derivative(&zm, &s3, self.load);
+            accumulate(&mut accm, 2.0, &k);
+            let zm = stage_arg(xm, dt, &k);
+            if pass {
+                step.advance::<S>(xt, cut[2], cut[3], &e, &mut sums);
+            }
+            // Stage 4 at (t_i + dt, x + dt k3), then x += dt/6 (k1 + 2 k2 + 2 k3 + k4).
+            let (xr, yr) = step.stage_outputs(3, &y, &f);
+            let s4 = self.sample(xr, yr, 0.0, &zm, r1);
+            (f.fv[3], f.fl[3]) = (s4.fv, s4.fl);
+            let k = self.mech_derivative(&zm, &s4, self.load);
+            for ((xj, a), kj) in xm.iter_mut().zip(&accm).zip(&k) {
+                *xj += h6 * (a + kj);
+            }
+            if pass {
+                step.advance::<S>(xt, cut[3], cut[4], &e, &mut sums);
+                d = step.reduce(&sums);
+            }
+            // The track now holds z_i (with D(z_i) in d): the next step's outputs follow from
+            // this step's forces.
+            y = step.next::<S>(&d, &f);
+            prev = f;
+        }
+        if steps > 0 {
+            let mut sums = step.sums::<S>();
+            step.advance::<S>(xt, 0, nc, &step.inputs(&prev), &mut sums);
+        }
+        let s = self.sample(y.x[0], y.y[0], y.theta, xm, roughness[steps]);
+        self.guard(&s, steps, dt, limit)?;
+        if let Some(j) = ws.x.iter().position(|v| !v.is_finite()) {
             return Err(Error::Diverged {
                 time: steps as f64 * dt,
                 step: steps,

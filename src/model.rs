@@ -110,7 +110,6 @@ macro_rules! with_dynamics {
         }
     };
 }
-pub(crate) use with_dynamics;
 
 /// A validated, realised model ready to step.
 #[derive(Debug, Clone)]

@@ -20,6 +20,11 @@ pub trait F4:
     fn store(self, x: &mut [f64; 4]);
     /// (l0 + l1) + (l2 + l3).
     fn hsum(self) -> f64;
+    /// The four horizontal sums [a.hsum(), b.hsum(), c.hsum(), d.hsum()], same rounding.
+    #[inline(always)]
+    fn hsum4(a: Self, b: Self, c: Self, d: Self) -> Self {
+        Self::load(&[a.hsum(), b.hsum(), c.hsum(), d.hsum()])
+    }
 }
 
 impl F4 for wide::f64x4 {
@@ -104,6 +109,18 @@ mod avx {
             let mut a = [0.0; 4];
             self.store(&mut a);
             (a[0] + a[1]) + (a[2] + a[3])
+        }
+        #[inline(always)]
+        fn hsum4(a: Avx, b: Avx, c: Avx, d: Avx) -> Avx {
+            // [a0+a1, b0+b1, a2+a3, b2+b3] and [c0+c1, d0+d1, c2+c3, d2+d3]; the low and high
+            // halves then add pairwise: the (l0 + l1) + (l2 + l3) of `hsum` for each argument.
+            unsafe {
+                let ab = _mm256_hadd_pd(a.0, b.0);
+                let cd = _mm256_hadd_pd(c.0, d.0);
+                let lo = _mm256_permute2f128_pd(ab, cd, 0x20);
+                let hi = _mm256_permute2f128_pd(ab, cd, 0x31);
+                Avx(_mm256_add_pd(lo, hi))
+            }
         }
     }
 }

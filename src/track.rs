@@ -581,6 +581,11 @@ struct Chunk {
     cyv: Lanes,
     ctu: Lanes,
     ctv: Lanes,
+    /// Output weights on u and v in the block's own output (before eq. 9's weights).
+    cu: Lanes,
+    cv: Lanes,
+    /// The block ([`blocks`]) all four lanes belong to.
+    block: usize,
 }
 
 /// A chunk's parameters loaded as vectors.
@@ -618,6 +623,8 @@ impl Chunk {
 pub struct ModalTrack {
     chunks: Vec<Chunk>,
     modes: usize,
+    delta: f64,
+    half_h: f64,
 }
 
 /// One chunk of state: u (4 lanes) then v (4 lanes).
@@ -654,8 +661,12 @@ impl ModalTrack {
     pub fn new(track: &TrackModel, delta: f64, half_h: f64) -> Result<ModalTrack> {
         let blocks = track.blocks(Realisation::Modal)?;
         let w = Weights::new(delta, half_h);
-        // Per mode: sig, om, gv, gl, then the weights on u and v in x_r, y_r, theta_r.
-        let mut modes: Vec<[f64; 10]> = Vec::new();
+        // Per mode: sig, om, gv, gl, the weights on u and v in x_r, y_r, theta_r, then in the
+        // block output. Each block starts a new chunk, so every chunk has one input and one
+        // output signal (what [`ModalStep`] relies on).
+        let inert = [-1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0];
+        let mut modes: Vec<[f64; 12]> = Vec::new();
+        let mut block_of: Vec<usize> = Vec::new();
         for (k, blk) in blocks.iter().enumerate() {
             let Block::Modal {
                 rp,
@@ -680,6 +691,8 @@ impl ModalTrack {
                     cv * w.wy[k],
                     cu * w.wt[k],
                     cv * w.wt[k],
+                    cu,
+                    cv,
                 ])
             };
             for (p, r) in rp.iter().zip(rr) {
@@ -689,10 +702,19 @@ impl ModalTrack {
                 // y_block = 2 (al u - be v) = al2 u - be2 v.
                 push(sig[j], om[j], al2[j], -be2[j]);
             }
+            while !modes.len().is_multiple_of(LANES) {
+                modes.push(inert);
+            }
+            block_of.resize(modes.len() / LANES, k);
         }
-        let n = modes.len();
-        let inert = [-1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0];
-        let chunks = (0..n.div_ceil(LANES))
+        let n = blocks
+            .iter()
+            .map(|b| match b {
+                Block::Modal { rp, sig, .. } => rp.len() + sig.len(),
+                Block::Companion { .. } => unreachable!("blocks realised as modal"),
+            })
+            .sum();
+        let chunks = (0..modes.len() / LANES)
             .map(|c| {
                 let field = |f: usize| -> Lanes {
                     std::array::from_fn(|l| modes.get(LANES * c + l).unwrap_or(&inert)[f])
@@ -708,10 +730,18 @@ impl ModalTrack {
                     cyv: field(7),
                     ctu: field(8),
                     ctv: field(9),
+                    cu: field(10),
+                    cv: field(11),
+                    block: block_of[c],
                 }
             })
             .collect();
-        Ok(ModalTrack { chunks, modes: n })
+        Ok(ModalTrack {
+            chunks,
+            modes: n,
+            delta,
+            half_h,
+        })
     }
 
     /// Number of modes (complex pairs and real poles).
@@ -839,5 +869,333 @@ impl TrackDynamics for ModalTrack {
             }
             store(xc, wide::f64x4::from(u), wide::f64x4::from(v));
         }
+    }
+}
+
+/// Stage outputs of one RK4 step of the modal track: x_r and y_r at the arguments of stages 1-4
+/// (lane k = stage k + 1) and theta_r at stage 1, for the track part that depends on the state at
+/// the start of the step only (no stage forces; see [`ModalStep`]).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct StageOutputs {
+    /// x_r, stages 1-4.
+    pub x: [f64; 4],
+    /// y_r, stages 1-4.
+    pub y: [f64; 4],
+    /// theta_r, stage 1.
+    pub theta: f64,
+}
+
+/// The weighted sums one pass over the modes accumulates: the block-output signals x_rc, y_rc and
+/// theta_r (eq. 9), each at the four stage arguments (lane k = stage k + 1).
+pub type StepSums<S> = [S; 3];
+
+/// Per chunk, the accumulators of [`StepSums`] before the lane reduction: [signal][stage].
+pub type ChunkSums<S> = [[S; 4]; 3];
+
+/// Eq. (9)'s output weights and the input mix of the chunk's block: which of (f_v, f_l, f_t)
+/// drives it and which of (x_rc, y_rc, theta_r) it adds to.
+const BLOCK_INPUT: [usize; 5] = [0, 1, 2, 1, 2];
+const BLOCK_SIGNAL: [usize; 5] = [0, 1, 1, 2, 2];
+
+/// Number of complex output weights per mode kept for the start of a run: x_r and y_r at the four
+/// stages, theta_r at stage 1.
+const START_SUMS: usize = 9;
+
+/// The four stage forces of one step: f_v and f_l of stages 1-4.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct StageForces {
+    /// f_v, stages 1-4.
+    pub fv: [f64; 4],
+    /// f_l, stages 1-4.
+    pub fl: [f64; 4],
+}
+
+/// Per-chunk constants of [`ModalStep`], lane-wise.
+#[derive(Debug, Clone, Copy)]
+struct StepChunk {
+    /// The block's input (0: f_v, 1: f_l, 2: f_t) and output signal (0: x_rc, 1: y_rc,
+    /// 2: theta_r).
+    input: usize,
+    signal: usize,
+    /// R(hp), real and imaginary part.
+    rr: Lanes,
+    ri: Lanes,
+    /// G_1..G_4 (hp), real parts; imaginary parts of G_1..G_3 (G_4 = h/6 is real).
+    gr: [Lanes; 4],
+    gi: [Lanes; 3],
+    /// Weights on u and v of z_(n+1) giving the force-free block output at the stage-k argument
+    /// of step n+2: Re and -Im of c P_k(hp) R(hp), c the mode's (conjugated) output weight.
+    du: [Lanes; 4],
+    dv: [Lanes; 4],
+}
+
+/// One RK4 step of the modal track at a fixed dt, evaluated in closed form (`docs/model.md`,
+/// "Time stepping").
+///
+/// Every mode obeys dz/dt = p z + e, e = gv f_v + gl f_l, with constant coefficients, so the RK4
+/// stage arguments are linear in z_n and the stage inputs e_1..e_4. With a = h p and
+/// P_1 = 1, P_2 = 1 + a/2, P_3 = 1 + (a/2) P_2, P_4 = 1 + a P_3:
+///
+///   Z_k = P_k z_n + h sum_(j<k) Q_kj e_j,  Q_21 = Q_32 = 1/2, Q_31 = a/4, Q_42 = a/2,
+///   Q_41 = a^2/4, Q_43 = 1,
+///   z_(n+1) = R z_n + sum_k G_k e_k,  R = 1 + a(1 + a(1/2 + a(1/6 + a/24))),
+///   G_1 = h/6 (1 + a(1 + a(1/2 + a/4))), G_2 = h/6 (2 + a(1 + a/2)), G_3 = h/6 (2 + a),
+///   G_4 = h/6.
+///
+/// The outputs (eq. 9) y = Re sum w z of stage k are then Y_k(z_n) + sum_(j<k) A_kj f_j with
+/// constant 2 x 2 matrices A_kj (outputs x_r, y_r by inputs f_v, f_l), and
+/// Y_k(z_(n+1)) = D_k(z_n) + sum_j B_kj f_j with D_k = Re sum w P_k R z. One pass over the modes
+/// per step therefore advances z and accumulates D(z_(n+1)), and the pass of a step only needs the
+/// previous step's forces: the loop runs it one step behind, split over the four stages, so it
+/// overlaps the (scalar, latency-bound) contact evaluations instead of sitting between them.
+#[derive(Debug, Clone)]
+pub struct ModalStep {
+    chunks: Vec<StepChunk>,
+    /// Per lane (inert lanes included), for the start of a run: w P_k and w P_k R (w the lane's
+    /// conjugated eq. 9 weight) for x_r and y_r at stages 1-4 and theta_r at stage 1.
+    start: Vec<([Complex64; START_SUMS], [Complex64; START_SUMS])>,
+    /// A_kj: stage k (0-based, 1..=3) from stage j < k; entries [x_r/f_v, x_r/f_l, y_r/f_v,
+    /// y_r/f_l] (zero for j >= k).
+    a: [[[f64; 4]; 4]; 4],
+    /// B_j: the step's stage-j forces into the next step's stage outputs; lane k = stage k.
+    bxv: [Lanes; 4],
+    bxl: [Lanes; 4],
+    byv: [Lanes; 4],
+    byl: [Lanes; 4],
+    btv: [f64; 4],
+    btl: [f64; 4],
+    delta: f64,
+    half_h: f64,
+}
+
+impl ModalTrack {
+    /// The closed-form RK4 step of this track for the step `dt` (built once per run).
+    pub fn step(&self, dt: f64) -> ModalStep {
+        let h = dt;
+        let one = Complex64::new(1.0, 0.0);
+        let zero = Complex64::new(0.0, 0.0);
+        let mut chunks = Vec::with_capacity(self.chunks.len());
+        let mut start = Vec::with_capacity(LANES * self.chunks.len());
+        let mut a = [[[0.0; 4]; 4]; 4];
+        let mut b = [[[0.0; 4]; 4]; 4]; // [x/v, x/l, y/v, y/l][j][k]
+        let (mut btv, mut btl) = ([0.0; 4], [0.0; 4]);
+        for m in &self.chunks {
+            let z = [0.0; LANES];
+            let mut sc = StepChunk {
+                input: BLOCK_INPUT[m.block],
+                signal: BLOCK_SIGNAL[m.block],
+                rr: z,
+                ri: z,
+                gr: [z; 4],
+                gi: [z; 3],
+                du: [z; 4],
+                dv: [z; 4],
+            };
+            for l in 0..LANES {
+                // Stable Horner forms in a = h p (|a| < 3 inside the RK4 stability region).
+                let al = h * Complex64::new(m.sig[l], m.om[l]);
+                let p2 = one + 0.5 * al;
+                let p3 = one + 0.5 * al * p2;
+                let p4 = one + al * p3;
+                let p = [one, p2, p3, p4];
+                let r = one + al * (1.0 + al * (0.5 + al * (1.0 / 6.0 + al / 24.0)));
+                let h6 = h / 6.0;
+                let g = [
+                    h6 * (1.0 + al * (1.0 + al * (0.5 + 0.25 * al))),
+                    h6 * (2.0 + al * (1.0 + 0.5 * al)),
+                    h6 * (2.0 + al),
+                    Complex64::new(h6, 0.0),
+                ];
+                // Q_kj of Z_k = P_k z_n + h sum_(j<k) Q_kj e_j.
+                let mut q = [[zero; 4]; 4];
+                q[1][0] = Complex64::new(0.5, 0.0);
+                q[2][0] = 0.25 * al;
+                q[2][1] = Complex64::new(0.5, 0.0);
+                q[3][0] = 0.25 * al * al;
+                q[3][1] = 0.5 * al;
+                q[3][2] = one;
+                sc.rr[l] = r.re;
+                sc.ri[l] = r.im;
+                for (gr, gk) in sc.gr.iter_mut().zip(&g) {
+                    gr[l] = gk.re;
+                }
+                for (gi, gk) in sc.gi.iter_mut().zip(&g) {
+                    gi[l] = gk.im;
+                }
+                // Re(w z) = cu u + cv v with w = cu - i cv.
+                let wb = Complex64::new(m.cu[l], -m.cv[l]);
+                for ((du, dv), pk) in sc.du.iter_mut().zip(&mut sc.dv).zip(&p) {
+                    let d = wb * pk * r;
+                    du[l] = d.re;
+                    dv[l] = -d.im;
+                }
+                let wx = Complex64::new(m.cxu[l], -m.cxv[l]);
+                let wy = Complex64::new(m.cyu[l], -m.cyv[l]);
+                let wt = Complex64::new(m.ctu[l], -m.ctv[l]);
+                let mut wp = [zero; START_SUMS];
+                for k in 0..4 {
+                    wp[k] = wx * p[k];
+                    wp[4 + k] = wy * p[k];
+                }
+                wp[8] = wt;
+                start.push((wp, wp.map(|v| v * r)));
+                let (gv, gl) = (m.gv[l], m.gl[l]);
+                for k in 1..4 {
+                    for j in 0..k {
+                        let (x, y) = ((wx * q[k][j]).re * h, (wy * q[k][j]).re * h);
+                        let e = &mut a[k][j];
+                        e[0] += x * gv;
+                        e[1] += x * gl;
+                        e[2] += y * gv;
+                        e[3] += y * gl;
+                    }
+                }
+                for j in 0..4 {
+                    for k in 0..4 {
+                        let (x, y) = ((wp[k] * g[j]).re, (wp[4 + k] * g[j]).re);
+                        b[0][j][k] += x * gv;
+                        b[1][j][k] += x * gl;
+                        b[2][j][k] += y * gv;
+                        b[3][j][k] += y * gl;
+                    }
+                    let t = (wt * g[j]).re;
+                    btv[j] += t * gv;
+                    btl[j] += t * gl;
+                }
+            }
+            chunks.push(sc);
+        }
+        ModalStep {
+            chunks,
+            start,
+            a,
+            bxv: b[0],
+            bxl: b[1],
+            byv: b[2],
+            byl: b[3],
+            btv,
+            btl,
+            delta: self.delta,
+            half_h: self.half_h,
+        }
+    }
+}
+
+impl ModalStep {
+    /// Number of chunks (the unit [`ModalStep::advance`] works in).
+    pub fn chunks(&self) -> usize {
+        self.chunks.len()
+    }
+
+    /// The stage outputs of the step from `x` (Y_k(x)) and the force-free stage outputs of the step
+    /// after it (D_k(x)), evaluated directly (at the start of a run).
+    pub fn start(&self, x: &[f64]) -> (StageOutputs, StageOutputs) {
+        let (mut y, mut d) = ([0.0; START_SUMS], [0.0; START_SUMS]);
+        for (i, (wp, wpr)) in self.start.iter().enumerate() {
+            let (c, l) = (i / LANES, i % LANES);
+            let z = Complex64::new(x[2 * LANES * c + l], x[2 * LANES * c + LANES + l]);
+            for o in 0..START_SUMS {
+                y[o] += (wp[o] * z).re;
+                d[o] += (wpr[o] * z).re;
+            }
+        }
+        let unpack = |s: [f64; START_SUMS]| StageOutputs {
+            x: [s[0], s[1], s[2], s[3]],
+            y: [s[4], s[5], s[6], s[7]],
+            theta: s[8],
+        };
+        (unpack(y), unpack(d))
+    }
+
+    /// The block inputs of the four stages: f_v, f_l and f_t = f_v delta + f_l h/2 (eq. 10).
+    #[inline(always)]
+    pub fn inputs(&self, f: &StageForces) -> [[f64; 4]; 3] {
+        let ft = std::array::from_fn(|k| f.fv[k] * self.delta + f.fl[k] * self.half_h);
+        [f.fv, f.fl, ft]
+    }
+
+    /// Zeroed accumulators for [`ModalStep::advance`].
+    #[inline(always)]
+    pub fn sums<S: F4>(&self) -> ChunkSums<S> {
+        [[S::splat(0.0); 4]; 3]
+    }
+
+    /// Advance chunks `lo..hi` of the track state `x` by one step under the stage inputs `e`
+    /// ([`ModalStep::inputs`]): z <- R z + sum_k G_k e_k, adding the new state's force-free block
+    /// outputs of the step after next (c P_k R z) to `sums`.
+    #[inline(always)]
+    pub fn advance<S: F4>(
+        &self,
+        x: &mut [f64],
+        lo: usize,
+        hi: usize,
+        e: &[[f64; 4]; 3],
+        sums: &mut ChunkSums<S>,
+    ) {
+        for (m, xc) in self.chunks[lo..hi].iter().zip(&mut chunks_mut(x)[lo..hi]) {
+            let (u, v) = load::<S>(xc);
+            let e = e[m.input].map(S::splat);
+            let (rr, ri) = (S::load(&m.rr), S::load(&m.ri));
+            let gu = ((S::load(&m.gr[0]) * e[0] + S::load(&m.gr[1]) * e[1])
+                + S::load(&m.gr[2]) * e[2])
+                + S::load(&m.gr[3]) * e[3];
+            let gw =
+                (S::load(&m.gi[0]) * e[0] + S::load(&m.gi[1]) * e[1]) + S::load(&m.gi[2]) * e[2];
+            let nu = (rr * u - ri * v) + gu;
+            let nv = (ri * u + rr * v) + gw;
+            store(xc, nu, nv);
+            for (k, s) in sums[m.signal].iter_mut().enumerate() {
+                *s += S::load(&m.du[k]) * nu + S::load(&m.dv[k]) * nv;
+            }
+        }
+    }
+
+    /// D(z) (x_r and y_r at the four stages, theta_r at the first) from the accumulated sums.
+    #[inline(always)]
+    pub fn reduce<S: F4>(&self, sums: &ChunkSums<S>) -> StageOutputs {
+        let [xc, yc, th] = sums.map(|s| S::hsum4(s[0], s[1], s[2], s[3]));
+        let mut out = StageOutputs::default();
+        (xc + S::splat(self.delta) * th).store(&mut out.x); // eq. (9)
+        (yc + S::splat(self.half_h) * th).store(&mut out.y);
+        let mut t = [0.0; 4];
+        th.store(&mut t);
+        out.theta = t[0];
+        out
+    }
+
+    /// Y(z_(n+1)) = D(z_n) + sum_j B_j f_j: the next step's stage outputs from this step's forces.
+    #[inline(always)]
+    pub fn next<S: F4>(&self, d: &StageOutputs, f: &StageForces) -> StageOutputs {
+        let term = |bv: &[Lanes; 4], bl: &[Lanes; 4], j: usize| {
+            S::load(&bv[j]) * S::splat(f.fv[j]) + S::load(&bl[j]) * S::splat(f.fl[j])
+        };
+        let (bx, by) = ((&self.bxv, &self.bxl), (&self.byv, &self.byl));
+        let sx = (S::load(&d.x) + (term(bx.0, bx.1, 0) + term(bx.0, bx.1, 1)))
+            + (term(bx.0, bx.1, 2) + term(bx.0, bx.1, 3));
+        let sy = (S::load(&d.y) + (term(by.0, by.1, 0) + term(by.0, by.1, 1)))
+            + (term(by.0, by.1, 2) + term(by.0, by.1, 3));
+        let mut out = StageOutputs {
+            theta: d.theta,
+            ..StageOutputs::default()
+        };
+        sx.store(&mut out.x);
+        sy.store(&mut out.y);
+        for j in 0..4 {
+            out.theta += self.btv[j] * f.fv[j] + self.btl[j] * f.fl[j];
+        }
+        out
+    }
+
+    /// (x_r, y_r) at the argument of stage `k` (0-based, >= 1): Y_k + sum_(j<k) A_kj f_j, the most
+    /// recent force added last (it is the one the caller has just computed).
+    #[inline(always)]
+    pub fn stage_outputs(&self, k: usize, y: &StageOutputs, f: &StageForces) -> (f64, f64) {
+        let (mut xr, mut yr) = (y.x[k], y.y[k]);
+        for j in 0..k {
+            let a = &self.a[k][j];
+            xr += a[0] * f.fv[j] + a[1] * f.fl[j];
+            yr += a[2] * f.fv[j] + a[3] * f.fl[j];
+        }
+        (xr, yr)
     }
 }

@@ -503,3 +503,84 @@ fn simd_paths_are_bit_identical() {
         assert_eq!(a.wheel_lateral, b.wheel_lateral, "{real:?}");
     }
 }
+
+/// The textbook RK4 on the whole state through [`Model::rhs`], four separate derivative
+/// evaluations per step, the same roughness interpolation as the kernel: f_v, f_l at every step.
+fn plain_rk4(m: &Model, r: &[f64], dt: f64) -> (Vec<f64>, Vec<f64>) {
+    let n = m.len();
+    let mut x = m.static_state();
+    let (mut k1, mut k2, mut k3, mut k4, mut z) = (
+        vec![0.0; n],
+        vec![0.0; n],
+        vec![0.0; n],
+        vec![0.0; n],
+        vec![0.0; n],
+    );
+    let (mut fv, mut fl) = (Vec::new(), Vec::new());
+    for i in 0..r.len() - 1 {
+        let rh = 0.5 * (r[i] + r[i + 1]);
+        let s = m.rhs(&x, r[i], &mut k1);
+        fv.push(s.fv);
+        fl.push(s.fl);
+        for j in 0..n {
+            z[j] = x[j] + 0.5 * dt * k1[j];
+        }
+        m.rhs(&z, rh, &mut k2);
+        for j in 0..n {
+            z[j] = x[j] + 0.5 * dt * k2[j];
+        }
+        m.rhs(&z, rh, &mut k3);
+        for j in 0..n {
+            z[j] = x[j] + dt * k3[j];
+        }
+        m.rhs(&z, r[i + 1], &mut k4);
+        for j in 0..n {
+            x[j] += dt / 6.0 * (k1[j] + 2.0 * (k2[j] + k3[j]) + k4[j]);
+        }
+    }
+    let s = m.rhs(&x, r[r.len() - 1], &mut k1);
+    fv.push(s.fv);
+    fl.push(s.fl);
+    (fv, fl)
+}
+
+#[test]
+fn closed_form_modal_step_is_the_plain_rk4_step() {
+    // The modal kernel evaluates each RK4 step in closed form (stage outputs from precomputed
+    // polynomials in h p, the modes advanced once per step, one step behind). It is the same
+    // method on the same ODE in a different order, so it must agree with the textbook RK4 to
+    // rounding. Tolerance 1e-11 of the rms dynamic force: the two orders round differently by
+    // ~1e-16 relative per step on states and outputs whose individual mode terms are up to ~1e3
+    // times the dynamic output (the static deflection and cancelling residues), and the stable,
+    // damped dynamics do not amplify it over the run; the measured difference is ~1e-13.
+    let r = roughness(10_001, DT, 3e-6);
+    for offset in [0.01, -0.03] {
+        for lateral in [true, false] {
+            let m = model(
+                Realisation::Modal,
+                Operating {
+                    offset,
+                    lateral,
+                    ..Operating::default()
+                },
+            );
+            let s = run(&m, &r, DT);
+            let (fv, fl) = plain_rk4(&m, &r, DT);
+            let rms = |v: &[f64]| {
+                let mean = v.iter().sum::<f64>() / v.len() as f64;
+                (v.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / v.len() as f64).sqrt()
+            };
+            let ev = max_diff(&s.vertical_force, &fv) / rms(&fv);
+            eprintln!("offset {offset} lateral {lateral}: f_v {ev:e}");
+            assert!(
+                ev < 1e-11,
+                "offset {offset}, lateral {lateral}: f_v differs by {ev:e}"
+            );
+            if lateral {
+                let el = max_diff(&s.lateral_force, &fl) / rms(&fl);
+                eprintln!("offset {offset}: f_l {el:e}");
+                assert!(el < 1e-11, "offset {offset}: f_l differs by {el:e}");
+            }
+        }
+    }
+}

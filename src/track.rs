@@ -614,8 +614,9 @@ impl Chunk {
 ///
 /// A complex pair p = sig + i om with residue r = al + i be is z = u + i v with
 /// dz/dt = p z + input and contribution 2 Re(r z) = 2 al u - 2 be v. A real pole is a mode with
-/// om = 0 whose v stays 0. Unused lanes of the last chunk are inert (sig = -1, all weights 0, state
-/// 0). State layout: chunk c holds u in [8c, 8c+4) and v in [8c+4, 8c+8).
+/// om = 0 whose v stays 0. Each block starts a new chunk; the unused lanes of its last chunk are
+/// inert (sig = -1, all weights 0, state 0). State layout: chunk c holds u in [8c, 8c+4) and v in
+/// [8c+4, 8c+8).
 ///
 /// The loops use plain SIMD multiplies and adds (never fused multiply-adds), so every lane rounds
 /// exactly as scalar code would and results do not depend on the SIMD width.
@@ -1110,8 +1111,8 @@ impl ModalStep {
     /// The block inputs of the four stages: f_v, f_l and f_t = f_v delta + f_l h/2 (eq. 10).
     #[inline(always)]
     pub fn inputs(&self, f: &StageForces) -> [[f64; 4]; 3] {
-        let ft = std::array::from_fn(|k| f.fv[k] * self.delta + f.fl[k] * self.half_h);
-        [f.fv, f.fl, ft]
+        let ft = |k: usize| f.fv[k] * self.delta + f.fl[k] * self.half_h;
+        [f.fv, f.fl, [ft(0), ft(1), ft(2), ft(3)]]
     }
 
     /// Zeroed accumulators for [`ModalStep::advance`].
@@ -1134,7 +1135,14 @@ impl ModalStep {
     ) {
         for (m, xc) in self.chunks[lo..hi].iter().zip(&mut chunks_mut(x)[lo..hi]) {
             let (u, v) = load::<S>(xc);
-            let e = e[m.input].map(S::splat);
+            // (Array `map`s with SIMD closures are not always inlined; spelt out.)
+            let ei = &e[m.input];
+            let e = [
+                S::splat(ei[0]),
+                S::splat(ei[1]),
+                S::splat(ei[2]),
+                S::splat(ei[3]),
+            ];
             let (rr, ri) = (S::load(&m.rr), S::load(&m.ri));
             let gu = ((S::load(&m.gr[0]) * e[0] + S::load(&m.gr[1]) * e[1])
                 + S::load(&m.gr[2]) * e[2])
@@ -1153,7 +1161,8 @@ impl ModalStep {
     /// D(z) (x_r and y_r at the four stages, theta_r at the first) from the accumulated sums.
     #[inline(always)]
     pub fn reduce<S: F4>(&self, sums: &ChunkSums<S>) -> StageOutputs {
-        let [xc, yc, th] = sums.map(|s| S::hsum4(s[0], s[1], s[2], s[3]));
+        let h = |s: &[S; 4]| S::hsum4(s[0], s[1], s[2], s[3]);
+        let (xc, yc, th) = (h(&sums[0]), h(&sums[1]), h(&sums[2]));
         let mut out = StageOutputs::default();
         (xc + S::splat(self.delta) * th).store(&mut out.x); // eq. (9)
         (yc + S::splat(self.half_h) * th).store(&mut out.y);

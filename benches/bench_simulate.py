@@ -190,6 +190,15 @@ def main():
         t = timeit(lambda track=track: wr.simulate(r, DT, track=track), args.repeats)
         rows.append((f"wheelrail.simulate ({real})", t))
 
+    # The same call keeping every result alive (as a notebook that stores its runs does): each
+    # call then gets fresh memory for its 4.4 MB of outputs and pays the page faults that a
+    # loop discarding its results (the rows above, and numba's below) gets back from the
+    # allocator.
+    kept = []
+    t = timeit(lambda: kept.append(wr.simulate(r, DT)), args.repeats)
+    kept.clear()
+    rows.append(("wheelrail.simulate (modal, kept)", t))
+
     # Fixed per-call cost (Python checks, model build, stability check, array conversion):
     # a 2-sample run.
     short = np.zeros(2)

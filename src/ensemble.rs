@@ -925,7 +925,7 @@ mod tests {
         let r = ens.roughness(&p, &mut ws).unwrap();
         let out = ens.run_one(&p, &mut ws).unwrap();
         let series = model.simulate(&r, 5e-6, &RunOptions::default()).unwrap();
-        assert_eq!(out.kept[0], series.vertical_force);
+        assert_eq!(out.kept[0], series.vertical_force());
         assert_eq!(out.kept[1], r);
         let contact: Vec<f64> = series
             .in_contact
@@ -933,7 +933,7 @@ mod tests {
             .map(|c| if *c { 1.0 } else { 0.0 })
             .collect();
         assert_eq!(out.kept[2], contact);
-        let w = &series.vertical_force[200..];
+        let w = &series.vertical_force()[200..];
         let peak = w.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
         assert_eq!(out.summary.peak_vertical_force, peak);
         let mean = w.iter().sum::<f64>() / w.len() as f64;

@@ -110,61 +110,111 @@ pub trait Observer {
     fn observe(&mut self, i: usize, s: &Sample);
 }
 
+/// Names of the float series of [`Series`], in storage order (row k of [`Series::rows`]).
+pub const SERIES: [&str; 9] = [
+    "vertical_force",
+    "lateral_force",
+    "lateral_force_wheel",
+    "wheel_vertical",
+    "rail_vertical",
+    "wheel_lateral",
+    "rail_lateral",
+    "rail_rotation",
+    "small_mass_lateral",
+];
+
 /// Full time series of every output (preallocated to the run length).
+///
+/// The nine float series live in one allocation, row k holding [`SERIES`]`[k]`: a caller that
+/// runs simulations in a loop then gets the same block back from the allocator each time,
+/// instead of nine fresh ones whose pages the kernel must fault in (measured ~1 ms of a 6 ms
+/// paper-case run on this machine).
 #[derive(Debug, Clone, Default)]
 pub struct Series {
-    /// f_v, N.
-    pub vertical_force: Vec<f64>,
-    /// f_l on the rail, N.
-    pub lateral_force: Vec<f64>,
-    /// f'_l on the wheel, N.
-    pub lateral_force_wheel: Vec<f64>,
-    /// x_w, m.
-    pub wheel_vertical: Vec<f64>,
-    /// x_r (contact point), m.
-    pub rail_vertical: Vec<f64>,
-    /// y_w, m.
-    pub wheel_lateral: Vec<f64>,
-    /// y_r (contact point), m.
-    pub rail_lateral: Vec<f64>,
-    /// theta_r, rad.
-    pub rail_rotation: Vec<f64>,
-    /// y_m, m.
-    pub small_mass_lateral: Vec<f64>,
+    n: usize,
+    rows: Vec<f64>,
     /// f_v > 0.
     pub in_contact: Vec<bool>,
+}
+
+macro_rules! series_rows {
+    ($($(#[$doc:meta])* $name:ident = $k:expr;)*) => {
+        $(
+            $(#[$doc])*
+            pub fn $name(&self) -> &[f64] {
+                self.row($k)
+            }
+        )*
+    };
 }
 
 impl Series {
     /// Buffers for `n` samples.
     pub fn with_len(n: usize) -> Series {
         Series {
-            vertical_force: vec![0.0; n],
-            lateral_force: vec![0.0; n],
-            lateral_force_wheel: vec![0.0; n],
-            wheel_vertical: vec![0.0; n],
-            rail_vertical: vec![0.0; n],
-            wheel_lateral: vec![0.0; n],
-            rail_lateral: vec![0.0; n],
-            rail_rotation: vec![0.0; n],
-            small_mass_lateral: vec![0.0; n],
+            n,
+            rows: vec![0.0; SERIES.len() * n],
             in_contact: vec![false; n],
         }
+    }
+
+    /// Number of samples.
+    pub fn len(&self) -> usize {
+        self.n
+    }
+
+    /// Whether there are no samples.
+    pub fn is_empty(&self) -> bool {
+        self.n == 0
+    }
+
+    /// Series `k` of [`SERIES`].
+    pub fn row(&self, k: usize) -> &[f64] {
+        &self.rows[k * self.n..(k + 1) * self.n]
+    }
+
+    series_rows! {
+        /// f_v, N.
+        vertical_force = 0;
+        /// f_l on the rail, N.
+        lateral_force = 1;
+        /// f'_l on the wheel, N.
+        lateral_force_wheel = 2;
+        /// x_w, m.
+        wheel_vertical = 3;
+        /// x_r (contact point), m.
+        rail_vertical = 4;
+        /// y_w, m.
+        wheel_lateral = 5;
+        /// y_r (contact point), m.
+        rail_lateral = 6;
+        /// theta_r, rad.
+        rail_rotation = 7;
+        /// y_m, m.
+        small_mass_lateral = 8;
+    }
+
+    /// The float series as one row-major (9, n) block in [`SERIES`] order, and `in_contact`.
+    pub fn into_parts(self) -> (Vec<f64>, Vec<bool>) {
+        (self.rows, self.in_contact)
     }
 }
 
 impl Observer for Series {
     #[inline(always)]
     fn observe(&mut self, i: usize, s: &Sample) {
-        self.vertical_force[i] = s.fv;
-        self.lateral_force[i] = s.fl;
-        self.lateral_force_wheel[i] = s.flw;
-        self.wheel_vertical[i] = s.xw;
-        self.rail_vertical[i] = s.xr;
-        self.wheel_lateral[i] = s.yw;
-        self.rail_lateral[i] = s.yr;
-        self.rail_rotation[i] = s.theta;
-        self.small_mass_lateral[i] = s.ym;
+        // Plain stores (no loop over an array of values): this is inlined into the AVX2 step
+        // loop, where an out-of-line iterator adapter would run without AVX2.
+        let (n, r) = (self.n, &mut self.rows);
+        r[i] = s.fv;
+        r[n + i] = s.fl;
+        r[2 * n + i] = s.flw;
+        r[3 * n + i] = s.xw;
+        r[4 * n + i] = s.xr;
+        r[5 * n + i] = s.yw;
+        r[6 * n + i] = s.yr;
+        r[7 * n + i] = s.theta;
+        r[8 * n + i] = s.ym;
         self.in_contact[i] = s.fv > 0.0;
     }
 }

@@ -5,14 +5,14 @@
 //! input errors become `InputError` (a `ValueError`), numerical failures `SimulationError`
 //! (a `RuntimeError`).
 
-use numpy::{IntoPyArray, PyReadonlyArray1, PyReadonlyArray2};
+use numpy::{IntoPyArray, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 
 use crate::contact::{Contact, CreepLaw};
 use crate::ensemble::{Channel, Ensemble, EnsembleConfig, BAND_OUTPUTS};
 use crate::error::Error;
-use crate::integrate::{stability_limit, RunOptions};
+use crate::integrate::{stability_limit, RunOptions, SERIES};
 use crate::model::{Model, Operating, Wheel};
 use crate::synth::Synthesiser;
 use crate::tf::TransferFunction;
@@ -202,23 +202,15 @@ fn simulate<'py>(
     let series = py
         .detach(move || params.model().and_then(|m| m.simulate(&r, dt, &opts)))
         .map_err(to_py)?;
+    // One (9, n) block, handed to numpy without a copy; each series is a row view of it.
+    let n = series.len();
+    let (rows, in_contact) = series.into_parts();
+    let block = rows.into_pyarray(py).reshape([SERIES.len(), n])?;
     let out = PyDict::new(py);
-    out.set_item("vertical_force", series.vertical_force.into_pyarray(py))?;
-    out.set_item("lateral_force", series.lateral_force.into_pyarray(py))?;
-    out.set_item(
-        "lateral_force_wheel",
-        series.lateral_force_wheel.into_pyarray(py),
-    )?;
-    out.set_item("wheel_vertical", series.wheel_vertical.into_pyarray(py))?;
-    out.set_item("rail_vertical", series.rail_vertical.into_pyarray(py))?;
-    out.set_item("wheel_lateral", series.wheel_lateral.into_pyarray(py))?;
-    out.set_item("rail_lateral", series.rail_lateral.into_pyarray(py))?;
-    out.set_item("rail_rotation", series.rail_rotation.into_pyarray(py))?;
-    out.set_item(
-        "small_mass_lateral",
-        series.small_mass_lateral.into_pyarray(py),
-    )?;
-    out.set_item("in_contact", series.in_contact.into_pyarray(py))?;
+    for (k, name) in SERIES.iter().enumerate() {
+        out.set_item(name, block.get_item(k)?)?;
+    }
+    out.set_item("in_contact", in_contact.into_pyarray(py))?;
     Ok(out)
 }
 

@@ -158,15 +158,22 @@ fn static_equilibrium_is_held_without_roughness() {
             let w = 1e5;
             // Every output stays at its static value: relative drift below 1e-9 (rounding noise
             // of the steady state is ~1e-13 relative; the issue asks for 1e-9).
-            let fv_drift = max_abs(&s.vertical_force.iter().map(|f| f - w).collect::<Vec<_>>()) / w;
+            let fv_drift = s
+                .vertical_force()
+                .iter()
+                .fold(0.0f64, |m, f| m.max((f - w).abs()))
+                / w;
             assert!(fv_drift < 1e-9, "{real:?} {offset}: f_v drift {fv_drift}");
-            let x0 = s.wheel_vertical[0];
-            let xdrift =
-                max_abs(&s.wheel_vertical.iter().map(|x| x - x0).collect::<Vec<_>>()) / x0.abs();
+            let x0 = s.wheel_vertical()[0];
+            let xdrift = s
+                .wheel_vertical()
+                .iter()
+                .fold(0.0f64, |m, x| m.max((x - x0).abs()))
+                / x0.abs();
             assert!(xdrift < 1e-9, "{real:?}: x_w drift {xdrift}");
             // f_l is zero to rounding; compare with the scale f_l would have for a 1 nm slip.
             assert!(
-                max_abs(&s.lateral_force) < 1e-9 * 1.7e9 * 1e-9 * 1e3,
+                max_abs(s.lateral_force()) < 1e-9 * 1.7e9 * 1e-9 * 1e3,
                 "{real:?}: f_l"
             );
             assert!(s.in_contact.iter().all(|&c| c));
@@ -206,10 +213,10 @@ fn companion_and_modal_realisations_give_the_same_simulation() {
         // Same equations, different state coordinates: agreement is limited by the rounding of
         // the companion states (which span 1e-10 ... 1e45); 1e-9 relative is the issue's bar.
         for (name, x, y) in [
-            ("f_v", &a.vertical_force, &b.vertical_force),
-            ("f_l", &a.lateral_force, &b.lateral_force),
-            ("y_r", &a.rail_lateral, &b.rail_lateral),
-            ("x_r", &a.rail_vertical, &b.rail_vertical),
+            ("f_v", a.vertical_force(), b.vertical_force()),
+            ("f_l", a.lateral_force(), b.lateral_force()),
+            ("y_r", a.rail_lateral(), b.rail_lateral()),
+            ("x_r", a.rail_vertical(), b.rail_vertical()),
         ] {
             let rel = max_diff(x, y) / max_abs(x);
             assert!(rel < 1e-9, "offset {offset}: {name} differs by {rel:e}");
@@ -236,7 +243,7 @@ fn full_model_converges_at_fourth_order_with_a_ramp_roughness() {
             // An asperity growing at 5 mm/s (10 um over 2 ms).
             let r: Vec<f64> = (0..n).map(|i| -5e-3 * i as f64 * h).collect();
             let s = run(&m, &r, h);
-            s.lateral_force[n - 1] + s.vertical_force[n - 1]
+            s.lateral_force()[n - 1] + s.vertical_force()[n - 1]
         })
         .collect();
     let d: Vec<f64> = outs.windows(2).map(|w| (w[0] - w[1]).abs()).collect();
@@ -267,11 +274,11 @@ fn loss_of_contact_zeroes_the_interaction_forces() {
     assert!(lost > 100, "expected loss of contact, got {lost} samples");
     for i in 0..n {
         if !s.in_contact[i] {
-            assert_eq!(s.vertical_force[i], 0.0);
-            assert_eq!(s.lateral_force[i], 0.0);
-            assert_eq!(s.lateral_force_wheel[i], 0.0);
+            assert_eq!(s.vertical_force()[i], 0.0);
+            assert_eq!(s.lateral_force()[i], 0.0);
+            assert_eq!(s.lateral_force_wheel()[i], 0.0);
         } else {
-            assert!(s.vertical_force[i] > 0.0);
+            assert!(s.vertical_force()[i] > 0.0);
         }
     }
     // The wheel comes back down and the contact is re-established.
@@ -306,10 +313,10 @@ fn offset_sign_flips_lateral_and_keeps_vertical() {
         DT,
     );
     let tol = 1e-12; // sign flips are exact; only summation order can differ
-    assert!(max_diff(&a.vertical_force, &b.vertical_force) <= tol * max_abs(&a.vertical_force));
-    let neg: Vec<f64> = b.lateral_force.iter().map(|v| -v).collect();
-    assert!(max_diff(&a.lateral_force, &neg) <= tol * max_abs(&a.lateral_force));
-    assert!(max_abs(&a.lateral_force) > 100.0);
+    assert!(max_diff(a.vertical_force(), b.vertical_force()) <= tol * max_abs(a.vertical_force()));
+    let neg: Vec<f64> = b.lateral_force().iter().map(|v| -v).collect();
+    assert!(max_diff(a.lateral_force(), &neg) <= tol * max_abs(a.lateral_force()));
+    assert!(max_abs(a.lateral_force()) > 100.0);
 }
 
 #[test]
@@ -326,9 +333,9 @@ fn zero_offset_decouples_lateral_from_vertical() {
         &r,
         DT,
     );
-    assert_eq!(max_abs(&s.lateral_force), 0.0);
-    assert_eq!(max_abs(&s.rail_rotation), 0.0);
-    assert!(max_abs(&s.vertical_force) > 1e5);
+    assert_eq!(max_abs(s.lateral_force()), 0.0);
+    assert_eq!(max_abs(s.rail_rotation()), 0.0);
+    assert!(max_abs(s.vertical_force()) > 1e5);
 }
 
 #[test]
@@ -340,13 +347,13 @@ fn lateral_switch_off_keeps_the_wheel_still_laterally() {
         ..Operating::default()
     };
     let s = run(&model(Realisation::Modal, op), &r, DT);
-    assert_eq!(max_abs(&s.lateral_force), 0.0);
-    assert_eq!(max_abs(&s.lateral_force_wheel), 0.0);
-    let y0 = s.wheel_lateral[0];
-    assert!(s.wheel_lateral.iter().all(|&y| y == y0));
+    assert_eq!(max_abs(s.lateral_force()), 0.0);
+    assert_eq!(max_abs(s.lateral_force_wheel()), 0.0);
+    let y0 = s.wheel_lateral()[0];
+    assert!(s.wheel_lateral().iter().all(|&y| y == y0));
     // The rail still twists under f_v delta.
-    let yr0 = s.rail_lateral[0];
-    assert!(s.rail_lateral.iter().any(|&y| (y - yr0).abs() > 1e-7));
+    let yr0 = s.rail_lateral()[0];
+    assert!(s.rail_lateral().iter().any(|&y| (y - yr0).abs() > 1e-7));
 }
 
 #[test]
@@ -497,10 +504,10 @@ fn simd_paths_are_bit_identical() {
             ..RunOptions::default()
         };
         let b = m.simulate(&r, DT, &portable).unwrap();
-        assert_eq!(a.vertical_force, b.vertical_force, "{real:?}");
-        assert_eq!(a.lateral_force, b.lateral_force, "{real:?}");
-        assert_eq!(a.rail_rotation, b.rail_rotation, "{real:?}");
-        assert_eq!(a.wheel_lateral, b.wheel_lateral, "{real:?}");
+        assert_eq!(a.vertical_force(), b.vertical_force(), "{real:?}");
+        assert_eq!(a.lateral_force(), b.lateral_force(), "{real:?}");
+        assert_eq!(a.rail_rotation(), b.rail_rotation(), "{real:?}");
+        assert_eq!(a.wheel_lateral(), b.wheel_lateral(), "{real:?}");
     }
 }
 
@@ -570,14 +577,14 @@ fn closed_form_modal_step_is_the_plain_rk4_step() {
                 let mean = v.iter().sum::<f64>() / v.len() as f64;
                 (v.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / v.len() as f64).sqrt()
             };
-            let ev = max_diff(&s.vertical_force, &fv) / rms(&fv);
+            let ev = max_diff(s.vertical_force(), &fv) / rms(&fv);
             eprintln!("offset {offset} lateral {lateral}: f_v {ev:e}");
             assert!(
                 ev < 1e-11,
                 "offset {offset}, lateral {lateral}: f_v differs by {ev:e}"
             );
             if lateral {
-                let el = max_diff(&s.lateral_force, &fl) / rms(&fl);
+                let el = max_diff(s.lateral_force(), &fl) / rms(&fl);
                 eprintln!("offset {offset}: f_l {el:e}");
                 assert!(el < 1e-11, "offset {offset}: f_l differs by {el:e}");
             }

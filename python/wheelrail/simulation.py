@@ -94,6 +94,11 @@ class SimulationResult:
     hold the static deflection under the load.  Forces are positive in compression (f_v) and, for
     f_l, in the positive y direction on the rail.
 
+    The nine float series from ``vertical_force`` to ``small_mass_lateral`` are row views of one
+    (9, n) block (one allocation per run, which a loop of runs gets back from the allocator
+    instead of faulting in fresh memory each time).  Keeping one of them keeps the block: store
+    ``res.vertical_force.copy()`` to keep a single series of many runs.
+
     Attributes
     ----------
     time : ndarray

@@ -183,17 +183,40 @@ def main():
     steps = r.size - 1
     print(f"paper case: {r.size} samples, {steps} RK4 steps at dt = {DT:g} s")
 
-    rows = []
+    # The implementations are timed interleaved (one call of each per round), so that a slow
+    # spell of the shared machine hits them alike and the ratios stay meaningful.
+    impls = []
     for real in ("modal", "companion"):
         track = wr.TrackModel.paper(real)
         wr.simulate(r, DT, track=track)  # warm-up
-        t = timeit(lambda track=track: wr.simulate(r, DT, track=track), args.repeats)
-        rows.append((f"wheelrail.simulate ({real})", t))
+        impls.append(
+            (f"wheelrail.simulate ({real})", lambda track=track: wr.simulate(r, DT, track=track))
+        )
+    try:
+        sim_numba = build_numba()
+    except ImportError:
+        sim_numba = None
+        print("numba not installed: pip install numba")
+    if sim_numba is not None:
+        t0 = time.perf_counter()
+        fv_nb, _ = sim_numba(r, DT)  # compiles
+        print(f"numba compile + first run: {time.perf_counter() - t0:.2f} s")
+        impls.append(("numba RK4 (companion, eq. 3)", lambda: sim_numba(r, DT)))
+        ref = wr.simulate(r, DT, track=wr.TrackModel.paper("companion"))
+        err = np.max(np.abs(fv_nb - ref.vertical_force)) / np.max(np.abs(ref.vertical_force))
+        print(f"numba vs wheelrail f_v: max relative difference {err:.1e} (same equations)")
+    times = [[] for _ in impls]
+    for _ in range(args.repeats):
+        for k, (_, fn) in enumerate(impls):
+            t0 = time.perf_counter()
+            fn()
+            times[k].append(time.perf_counter() - t0)
+    rows = [(name, stats(t)) for (name, _), t in zip(impls, times)]
 
     # The same call keeping every result alive (as a notebook that stores its runs does): each
     # call then gets fresh memory for its 4.4 MB of outputs and pays the page faults that a
-    # loop discarding its results (the rows above, and numba's below) gets back from the
-    # allocator.
+    # loop discarding its results (the rows above, numba's included) gets back from the
+    # allocator.  Timed on its own, after the others, as it changes what the allocator holds.
     kept = []
     t = timeit(lambda: kept.append(wr.simulate(r, DT)), args.repeats)
     kept.clear()
@@ -204,21 +227,6 @@ def main():
     short = np.zeros(2)
     wr.simulate(short, DT)
     t_over = timeit(lambda: wr.simulate(short, DT), max(args.repeats, 200))
-
-    try:
-        sim_numba = build_numba()
-    except ImportError:
-        sim_numba = None
-        print("numba not installed: pip install numba")
-    if sim_numba is not None:
-        t0 = time.perf_counter()
-        fv_nb, _ = sim_numba(r, DT)  # compiles
-        print(f"numba compile + first run: {time.perf_counter() - t0:.2f} s")
-        t = timeit(lambda: sim_numba(r, DT), args.repeats)
-        rows.append(("numba RK4 (companion, eq. 3)", t))
-        ref = wr.simulate(r, DT, track=wr.TrackModel.paper("companion"))
-        err = np.max(np.abs(fv_nb - ref.vertical_force)) / np.max(np.abs(ref.vertical_force))
-        print(f"numba vs wheelrail f_v: max relative difference {err:.1e} (same equations)")
 
     print()
     print(

@@ -1017,11 +1017,18 @@ impl ModalTrack {
                 q[3][2] = one;
                 sc.rr[l] = r.re;
                 sc.ri[l] = r.im;
+                // advance() applies the block's input signal; a padding lane has no input
+                // (gv = gl = 0) and must stay at zero, as in the ODE (dz/dt = -z).
+                let live = if m.gv[l] != 0.0 || m.gl[l] != 0.0 {
+                    1.0
+                } else {
+                    0.0
+                };
                 for (gr, gk) in sc.gr.iter_mut().zip(&g) {
-                    gr[l] = gk.re;
+                    gr[l] = live * gk.re;
                 }
                 for (gi, gk) in sc.gi.iter_mut().zip(&g) {
-                    gi[l] = gk.im;
+                    gi[l] = live * gk.im;
                 }
                 // Re(w z) = cu u + cv v with w = cu - i cv.
                 let wb = Complex64::new(m.cu[l], -m.cv[l]);

@@ -5,7 +5,7 @@
 use nalgebra::DMatrix;
 use wheelrail::contact::Contact;
 use wheelrail::error::Error;
-use wheelrail::integrate::{stability_limit, track_free_response, RunOptions, Series};
+use wheelrail::integrate::{stability_limit, track_free_response, RunOptions, Series, Workspace};
 use wheelrail::model::{Model, Operating, Wheel};
 use wheelrail::track::{CompanionTrack, ModalTrack, Realisation, TrackDynamics, TrackModel};
 
@@ -513,7 +513,7 @@ fn simd_paths_are_bit_identical() {
 
 /// The textbook RK4 on the whole state through [`Model::rhs`], four separate derivative
 /// evaluations per step, the same roughness interpolation as the kernel: f_v, f_l at every step.
-fn plain_rk4(m: &Model, r: &[f64], dt: f64) -> (Vec<f64>, Vec<f64>) {
+fn plain_rk4(m: &Model, r: &[f64], dt: f64) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
     let n = m.len();
     let mut x = m.static_state();
     let (mut k1, mut k2, mut k3, mut k4, mut z) = (
@@ -548,7 +548,7 @@ fn plain_rk4(m: &Model, r: &[f64], dt: f64) -> (Vec<f64>, Vec<f64>) {
     let s = m.rhs(&x, r[r.len() - 1], &mut k1);
     fv.push(s.fv);
     fl.push(s.fl);
-    (fv, fl)
+    (fv, fl, x)
 }
 
 #[test]
@@ -559,7 +559,9 @@ fn closed_form_modal_step_is_the_plain_rk4_step() {
     // rounding. Tolerance 1e-11 of the rms dynamic force: the two orders round differently by
     // ~1e-16 relative per step on states and outputs whose individual mode terms are up to ~1e3
     // times the dynamic output (the static deflection and cancelling residues), and the stable,
-    // damped dynamics do not amplify it over the run; the measured difference is ~1e-13.
+    // damped dynamics do not amplify it over the run; the measured difference is 0.9-1.3e-12.
+    // The final states must agree too (1e-12 of the largest state; measured ~1e-14), padding
+    // lanes included: those are exactly zero in both.
     let r = roughness(10_001, DT, 3e-6);
     for offset in [0.01, -0.03] {
         for lateral in [true, false] {
@@ -571,8 +573,20 @@ fn closed_form_modal_step_is_the_plain_rk4_step() {
                     ..Operating::default()
                 },
             );
-            let s = run(&m, &r, DT);
-            let (fv, fl) = plain_rk4(&m, &r, DT);
+            let mut ws = Workspace::new(&m);
+            let mut s = Series::with_len(r.len());
+            m.run(&r, DT, &RunOptions::default(), &mut ws, &mut s)
+                .unwrap();
+            let (fv, fl, x) = plain_rk4(&m, &r, DT);
+            let ex = max_diff(ws.state(), &x) / max_abs(&x);
+            eprintln!("offset {offset} lateral {lateral}: final state {ex:e}");
+            assert!(
+                ex < 1e-12,
+                "offset {offset}, lateral {lateral}: state differs by {ex:e}"
+            );
+            for (j, (a, b)) in ws.state().iter().zip(&x).enumerate() {
+                assert!(*b != 0.0 || *a == 0.0, "state {j}: {a:e}, plain RK4 0");
+            }
             let rms = |v: &[f64]| {
                 let mean = v.iter().sum::<f64>() / v.len() as f64;
                 (v.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / v.len() as f64).sqrt()

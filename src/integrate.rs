@@ -11,7 +11,7 @@ use nalgebra::Complex;
 use crate::error::{positive, Error, Result};
 use crate::model::{Dynamics, Model, Sample, MECH_STATES};
 use crate::simd::F4;
-use crate::track::{ModalStep, ModalTrack, Realisation, StageForces, TrackDynamics};
+use crate::track::{FusedStages, ModalStep, ModalTrack, Realisation, StageForces};
 
 /// RK4's amplification factor R(z) = 1 + z + z^2/2 + z^3/6 + z^4/24 for dy/dt = lambda y, z = lambda dt.
 pub fn rk4_amplification(z: Complex<f64>) -> f64 {
@@ -339,7 +339,7 @@ impl Model {
     /// Run the step loop compiled for the widest SIMD the CPU offers. The loop is the same code
     /// either way; AVX2 only widens the vectors (no fused multiply-adds are enabled), so every
     /// result is bit-identical to the baseline SSE2 build.
-    fn run_dispatch<T: TrackDynamics, O: Observer>(
+    fn run_dispatch<T: FusedStages, O: Observer>(
         &self,
         t: &T,
         roughness: &[f64],
@@ -360,7 +360,7 @@ impl Model {
 
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2")]
-    fn run_avx2<T: TrackDynamics, O: Observer>(
+    fn run_avx2<T: FusedStages, O: Observer>(
         &self,
         t: &T,
         roughness: &[f64],
@@ -375,7 +375,7 @@ impl Model {
     /// The step loop, monomorphised for the track dynamics and the observer (inlined into the
     /// SIMD-width variants of [`Model::run_dispatch`]).
     #[inline(always)]
-    fn run_with<T: TrackDynamics, O: Observer, S: F4>(
+    fn run_with<T: FusedStages, O: Observer, S: F4>(
         &self,
         t: &T,
         roughness: &[f64],
@@ -624,27 +624,4 @@ impl Model {
         self.run(roughness, dt, opts, &mut ws, &mut series)?;
         Ok(series)
     }
-}
-
-/// The free response of a track alone (no forces) from the state `x0`, stepped by the same fused
-/// RK4 stages as the model loop: (x_r, y_r, theta_r) at t = i dt for i = 0..=steps. Used to verify
-/// the stage arithmetic against the matrix exponential.
-pub fn track_free_response<T: TrackDynamics>(
-    t: &T,
-    x0: &[f64],
-    dt: f64,
-    steps: usize,
-) -> Vec<(f64, f64, f64)> {
-    let mut x = x0.to_vec();
-    let (mut za, mut zb, mut acc) = (x.clone(), x.clone(), x.clone());
-    let mut out = vec![t.outputs(&x)];
-    let (h2, h6) = (0.5 * dt, dt / 6.0);
-    for _ in 0..steps {
-        type S = wide::f64x4;
-        t.stage::<S>(&x, &x, &mut za, &mut acc, 0.0, 0.0, h2, 1.0, true);
-        t.stage::<S>(&x, &za, &mut zb, &mut acc, 0.0, 0.0, h2, 2.0, false);
-        t.stage::<S>(&x, &zb, &mut za, &mut acc, 0.0, 0.0, dt, 2.0, false);
-        out.push(t.finish::<S>(&mut x, &za, &acc, 0.0, 0.0, h6));
-    }
-    out
 }

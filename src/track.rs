@@ -375,6 +375,15 @@ pub trait TrackDynamics: Send + Sync {
     /// Steady state under constant f_v and f_l = 0.
     fn steady_state(&self, fv: f64, x: &mut [f64]);
 
+    /// The free response (no forces) from the state `x0`: (x_r, y_r, theta_r) at t = i dt for
+    /// i = 0..=steps, stepped exactly as [`crate::model::Model::run`] steps this realisation.
+    /// Used to verify the stepping against the matrix exponential.
+    fn free_response(&self, x0: &[f64], dt: f64, steps: usize) -> Vec<(f64, f64, f64)>;
+}
+
+/// A track stepped by fused RK4 stages over its state (the companion form; the modal form is
+/// stepped in closed form by [`ModalStep`]).
+pub trait FusedStages: TrackDynamics {
     /// One fused RK4 stage: k = dx/dt at `src` under (f_v, f_l); `acc` = w k (if `first`) or
     /// `acc` += w k; `dst` = `x0` + c k. Returns (x_r, y_r) at `dst`, the next stage's argument.
     #[allow(clippy::too_many_arguments)]
@@ -486,6 +495,32 @@ impl TrackDynamics for CompanionTrack {
         }
     }
 
+    fn steady_state(&self, fv: f64, x: &mut [f64]) {
+        let ft = fv * self.delta;
+        let inputs = [fv, 0.0, ft, 0.0, ft];
+        for (k, blk) in self.blocks.iter().enumerate() {
+            let o = self.offsets[k];
+            blk.steady_state(inputs[k], &mut x[o..o + blk.len()]);
+        }
+    }
+
+    fn free_response(&self, x0: &[f64], dt: f64, steps: usize) -> Vec<(f64, f64, f64)> {
+        type S = wide::f64x4;
+        let mut x = x0.to_vec();
+        let (mut za, mut zb, mut acc) = (x.clone(), x.clone(), x.clone());
+        let mut out = vec![self.outputs(&x)];
+        let (h2, h6) = (0.5 * dt, dt / 6.0);
+        for _ in 0..steps {
+            self.stage::<S>(&x, &x, &mut za, &mut acc, 0.0, 0.0, h2, 1.0, true);
+            self.stage::<S>(&x, &za, &mut zb, &mut acc, 0.0, 0.0, h2, 2.0, false);
+            self.stage::<S>(&x, &zb, &mut za, &mut acc, 0.0, 0.0, dt, 2.0, false);
+            out.push(self.finish::<S>(&mut x, &za, &acc, 0.0, 0.0, h6));
+        }
+        out
+    }
+}
+
+impl FusedStages for CompanionTrack {
     #[inline(always)]
     fn stage<S: F4>(
         &self,
@@ -548,15 +583,6 @@ impl TrackDynamics for CompanionTrack {
             }
         }
         self.outputs(x0)
-    }
-
-    fn steady_state(&self, fv: f64, x: &mut [f64]) {
-        let ft = fv * self.delta;
-        let inputs = [fv, 0.0, ft, 0.0, ft];
-        for (k, blk) in self.blocks.iter().enumerate() {
-            let o = self.offsets[k];
-            blk.steady_state(inputs[k], &mut x[o..o + blk.len()]);
-        }
     }
 }
 
@@ -780,84 +806,6 @@ impl TrackDynamics for ModalTrack {
         }
     }
 
-    #[inline(always)]
-    fn stage<S: F4>(
-        &self,
-        x0: &[f64],
-        src: &[f64],
-        dst: &mut [f64],
-        acc: &mut [f64],
-        fv: f64,
-        fl: f64,
-        c: f64,
-        w: f64,
-        first: bool,
-    ) -> (f64, f64) {
-        let (fv, fl, c, w) = (S::splat(fv), S::splat(fl), S::splat(c), S::splat(w));
-        let (mut lx, mut ly) = (S::splat(0.0), S::splat(0.0));
-        let chunks = self
-            .chunks
-            .iter()
-            .zip(chunks(x0))
-            .zip(chunks(src))
-            .zip(chunks_mut(dst))
-            .zip(chunks_mut(acc));
-        for ((((m, xc), sc), dc), ac) in chunks {
-            let (xu, xv) = load::<S>(xc);
-            let (u, v) = load::<S>(sc);
-            let p = m.dyn_v::<S>();
-            let input = p.gv * fv + p.gl * fl;
-            let ku = p.sig * u - p.om * v + input;
-            let kv = p.om * u + p.sig * v;
-            if first {
-                store(ac, w * ku, w * kv);
-            } else {
-                let (au, av) = load::<S>(ac);
-                store(ac, au + w * ku, av + w * kv);
-            }
-            let (zu, zv) = (xu + c * ku, xv + c * kv);
-            store(dc, zu, zv);
-            lx += S::load(&m.cxu) * zu + S::load(&m.cxv) * zv;
-            ly += S::load(&m.cyu) * zu + S::load(&m.cyv) * zv;
-        }
-        (lx.hsum(), ly.hsum())
-    }
-
-    #[inline(always)]
-    fn finish<S: F4>(
-        &self,
-        x0: &mut [f64],
-        src: &[f64],
-        acc: &[f64],
-        fv: f64,
-        fl: f64,
-        h6: f64,
-    ) -> (f64, f64, f64) {
-        let (fv, fl, h6) = (S::splat(fv), S::splat(fl), S::splat(h6));
-        let (mut lx, mut ly, mut lt) = (S::splat(0.0), S::splat(0.0), S::splat(0.0));
-        let chunks = self
-            .chunks
-            .iter()
-            .zip(chunks_mut(x0))
-            .zip(chunks(src))
-            .zip(chunks(acc));
-        for (((m, xc), sc), ac) in chunks {
-            let (xu, xv) = load::<S>(xc);
-            let (u, v) = load::<S>(sc);
-            let (au, av) = load::<S>(ac);
-            let p = m.dyn_v::<S>();
-            let input = p.gv * fv + p.gl * fl;
-            let ku = p.sig * u - p.om * v + input;
-            let kv = p.om * u + p.sig * v;
-            let (zu, zv) = (xu + h6 * (au + ku), xv + h6 * (av + kv));
-            store(xc, zu, zv);
-            lx += S::load(&m.cxu) * zu + S::load(&m.cxv) * zv;
-            ly += S::load(&m.cyu) * zu + S::load(&m.cyv) * zv;
-            lt += S::load(&m.ctu) * zu + S::load(&m.ctv) * zv;
-        }
-        (lx.hsum(), ly.hsum(), lt.hsum())
-    }
-
     fn steady_state(&self, fv: f64, x: &mut [f64]) {
         for (m, xc) in self.chunks.iter().zip(chunks_mut(x)) {
             let (sig, om, gv) = (m.sig, m.om, m.gv);
@@ -870,6 +818,20 @@ impl TrackDynamics for ModalTrack {
             }
             store(xc, wide::f64x4::from(u), wide::f64x4::from(v));
         }
+    }
+
+    fn free_response(&self, x0: &[f64], dt: f64, steps: usize) -> Vec<(f64, f64, f64)> {
+        type S = wide::f64x4;
+        let step = self.step(dt);
+        let mut x = x0.to_vec();
+        let mut out = vec![self.outputs(&x)];
+        let zero = [[0.0; 4]; 3];
+        for _ in 0..steps {
+            let mut sums = step.sums::<S>();
+            step.advance::<S>(&mut x, 0, step.chunks(), &zero, &mut sums);
+            out.push(self.outputs(&x));
+        }
+        out
     }
 }
 

@@ -5,7 +5,7 @@
 use nalgebra::DMatrix;
 use wheelrail::contact::Contact;
 use wheelrail::error::Error;
-use wheelrail::integrate::{stability_limit, track_free_response, RunOptions, Series, Workspace};
+use wheelrail::integrate::{stability_limit, RunOptions, Series, Workspace};
 use wheelrail::model::{Model, Operating, Wheel};
 use wheelrail::track::{CompanionTrack, ModalTrack, Realisation, TrackDynamics, TrackModel};
 
@@ -82,7 +82,7 @@ fn free_decay_error<T: TrackDynamics>(t: &T, dt: f64) -> f64 {
     let (a, c) = dense(t);
     let t_end: f64 = 2e-3;
     let steps = (t_end / dt).round() as usize;
-    let rk = track_free_response(t, &x0, dt, steps);
+    let rk = t.free_response(&x0, dt, steps);
     let x0v = nalgebra::DVector::from_column_slice(&x0);
     let mut err: f64 = 0.0;
     let scale = [rk[0].0.abs(), rk[0].1.abs(), rk[0].2.abs()];

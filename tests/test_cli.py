@@ -239,3 +239,23 @@ def test_ensemble_command_refuses_nan_and_takes_the_wheel_options(tmp_path):
     assert p.returncode == 0, p.stderr
     assert "lateral off" in p.stdout
     assert "ensemble [" in p.stderr  # the command shows progress (the library call does not)
+
+
+@pytest.mark.parametrize(
+    "command",
+    [
+        ["reproduce"],
+        ["simulate"],
+        ["ensemble"],
+        ["impact", "--flat", "0.05"],
+        ["sweep", "--load", "5e4"],
+    ],
+)
+def test_no_option_is_abbreviated(command, capsys):
+    # '--n' must not become '--no-lateral' (or whatever option its prefix matches today): an
+    # abbreviation in a script changes meaning when an option is added.
+    from wheelrail.cli import build_parser
+
+    with pytest.raises(SystemExit):
+        build_parser().parse_args([*command, "--out", "d", "--no-lat"])
+    assert "unrecognized arguments: --no-lat" in capsys.readouterr().err

@@ -19,7 +19,7 @@ from . import (
     validation,
 )
 from ._core import InputError, SimulationError, __version__
-from .contact_filter import contact_filter, hertz_semi_axes
+from .contact_filters import contact_filter, hertz_semi_axes
 from .defects import Profile
 from .discrete import DiscreteTrack, TrackModes
 from .fitting import FitQuality, fit_receptance, fit_track, fit_track_csv
@@ -36,7 +36,7 @@ from .receptance import (
 from .roughness import CORRUGATED_140, ISO3095_LIMIT, RoughnessSpectrum, generate
 from .simulation import SimulationResult, simulate, stable_time_step
 from .spectra import third_octave
-from .sweep import SweepResult, sweep
+from .sweeps import SweepResult, sweep
 from .track import TrackModel, TransferFunction
 from .wheelmodes import WheelModes
 from .wheels import wheel_920

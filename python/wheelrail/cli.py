@@ -159,7 +159,7 @@ def add_model_options(
     finite (``nan`` and ``inf`` are refused by the parser); the model's own checks are
     :mod:`wheelrail.validation`'s, as for the library.  ``axes=True`` (``wheelrail sweep``) makes
     ``--load``, ``--offset``, ``--speed`` and ``--lateral`` take a grid axis (``START:STOP:STEP``
-    or a comma list, :func:`wheelrail.sweep.parse_axis`), collected in order in ``args.axes``.
+    or a comma list, :func:`wheelrail.sweeps.parse_axis`), collected in order in ``args.axes``.
 
     Examples
     --------
@@ -230,7 +230,8 @@ def add_model_options(
     )  # fmt: skip
     t.add_argument(
         "--realisation", choices=REALISATIONS, default="modal",
-        help="time-domain realisation of the track transfer functions (default: modal)",
+        help="time-domain realisation of the track transfer functions (default: modal); "
+        "the number of roughness realisations is -n",
     )  # fmt: skip
 
 
@@ -283,6 +284,9 @@ def build_parser() -> argparse.ArgumentParser:
         prog="wheelrail",
         description="Non-linear coupled vertical/lateral wheel/rail interaction "
         "(Wu & Thompson 2002).",
+        # No abbreviated options: '--n' or '--realis' would silently mean whichever option the
+        # prefix matches today and break in scripts when an option is added.
+        allow_abbrev=False,
     )
     parser.add_argument("--version", action="version", version=f"wheelrail {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
@@ -291,6 +295,7 @@ def build_parser() -> argparse.ArgumentParser:
     # ---------------------------------------------------------------------------- reproduce
     rep = sub.add_parser(
         "reproduce",
+        allow_abbrev=False,
         usage="%(prog)s --out DIR [options]",
         help="run the paper's four cases, write Figures 2-12, results and the findings table",
         description="Run the paper's section 5 cases, (delta, W) = (10 mm, 100 kN), (30 mm, "
@@ -323,6 +328,7 @@ def build_parser() -> argparse.ArgumentParser:
     # ----------------------------------------------------------------------------- simulate
     sim = sub.add_parser(
         "simulate",
+        allow_abbrev=False,
         usage="%(prog)s [options]   (see --help for the model parameters)",
         help="simulate one case and print peak forces and contact statistics",
         description="Simulate one case under a random roughness from a one-third-octave "
@@ -359,6 +365,7 @@ def build_parser() -> argparse.ArgumentParser:
     # ----------------------------------------------------------------------------- ensemble
     ens = sub.add_parser(
         "ensemble",
+        allow_abbrev=False,
         usage="%(prog)s --out DIR [options]   (see --help for the model parameters)",
         help="Monte Carlo ensemble of random roughness realisations",
         description="Run N random-phase roughness realisations of the wheel/rail model and "
@@ -384,6 +391,7 @@ def build_parser() -> argparse.ArgumentParser:
     # ------------------------------------------------------------------------------- impact
     imp = sub.add_parser(
         "impact",
+        allow_abbrev=False,
         usage="%(prog)s (--flat L | --dip D,L | --step H | --profile CSV) --out DIR [options]",
         help="impact study of a wheel flat or rail defect over a range of speeds",
         description="Run one defect (driven through its wheel-centre trajectory) at many speeds "
@@ -425,6 +433,7 @@ def build_parser() -> argparse.ArgumentParser:
     # -------------------------------------------------------------------------------- sweep
     swp = sub.add_parser(
         "sweep",
+        allow_abbrev=False,
         usage="%(prog)s --offset A,B|START:STOP:STEP [--load ...] [--grid NAME=VALUES] "
         "--out DIR [options]",
         help="parameter sweep: Monte Carlo ensembles over a grid of model parameters",
@@ -686,7 +695,7 @@ def _cmd_sweep(args) -> int:
     to ``--out``."""
     from dataclasses import replace
 
-    from .sweep import parse_axis, sweep
+    from .sweeps import parse_axis, sweep
 
     spectrum, name = _read_spectrum(args.spectrum)
     model = model_from_args(args)

@@ -527,7 +527,7 @@ def write_doc_figures(directory):
     ``impacts_trajectory.png`` (profiles and trajectories of a new and a rounded flat),
     ``impacts_flat50_peaks.png`` and ``impacts_flat50_histories.png`` (the 50 mm new flat at
     10-200 km/h, W = 100 kN, offset 10 mm), ``impacts_offset.png`` (peak forces against speed for
-    offsets 0-30 mm) and ``contact_filter.png`` (:func:`wheelrail.contact_filter.plot_filters`).
+    offsets 0-30 mm) and ``contact_filter.png`` (:func:`wheelrail.contact_filters.plot_filters`).
     Returns the 50 mm flat's study.
     """
     import matplotlib
@@ -535,7 +535,7 @@ def write_doc_figures(directory):
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from .contact_filter import plot_filters
+    from .contact_filters import plot_filters
 
     os.makedirs(directory, exist_ok=True)
 

@@ -353,7 +353,7 @@ class RoughnessSpectrum:
         >>> bool(np.all(f.levels <= CORRUGATED_140.levels))
         True
         """
-        from .contact_filter import contact_filter
+        from .contact_filters import contact_filter
 
         attenuation = contact_filter(
             self.centre_wavelengths(),

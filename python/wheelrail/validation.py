@@ -346,6 +346,21 @@ def load(value: Any) -> float:
 
 
 # ------------------------------------------------------------------------------ the model
+def poisson_ratio(name: str, value: Any) -> float:
+    """Poisson's ratio: real and in (-1, 0.5), the range of an isotropic elastic solid (positive
+    bulk and shear moduli); ``Contact::validate`` (``src/contact.rs``) applies the same rule.
+
+    Examples
+    --------
+    >>> poisson_ratio("contact.poisson_ratio", 0.3)
+    0.3
+    """
+    nu = real(name, value)
+    if not -1.0 < nu < 0.5:
+        raise _fail(name, f"must lie in (-1, 0.5), got {nu}")
+    return nu
+
+
 def stable_poles(name: str, poles: np.ndarray) -> None:
     """Refuse a pole on or right of the imaginary axis (the time-domain model would grow).
 
@@ -390,9 +405,7 @@ def contact(value: Any):
     one_of("contact.creep_law", c.creep_law, CREEP_LAWS)
     positive("contact.hertz_constant", c.hertz_constant)
     positive("contact.youngs_modulus", c.youngs_modulus)
-    nu = real("contact.poisson_ratio", c.poisson_ratio)
-    if not -1.0 < nu < 0.5:
-        raise _fail("contact.poisson_ratio", f"must lie in (-1, 0.5), got {nu}")
+    poisson_ratio("contact.poisson_ratio", c.poisson_ratio)
     positive("contact.head_height", c.head_height)
     positive("contact.small_mass", c.small_mass)
     positive("contact.lateral_stiffness_ratio", c.lateral_stiffness_ratio)

@@ -55,7 +55,6 @@ _NODES = 400
 
 
 # The package's scalar checks (one grammar, .parameter and .reason set).
-_real = validation.real
 _positive = validation.positive
 
 
@@ -198,7 +197,8 @@ def hertz_semi_axes(
     Raises
     ------
     InputError
-        If any argument is not finite and positive (``poisson_ratio`` in [0, 0.5)).
+        If any argument is not finite and positive (``poisson_ratio`` in (-1, 0.5), as
+        :class:`~wheelrail.Contact` requires).
 
     Examples
     --------
@@ -210,9 +210,7 @@ def hertz_semi_axes(
     rw = _positive("wheel_radius", wheel_radius)
     rr = _positive("rail_radius", rail_radius)
     e_mod = _positive("youngs_modulus", youngs_modulus)
-    nu = _real("poisson_ratio", poisson_ratio)
-    if not 0.0 <= nu < 0.5:
-        raise validation.error("poisson_ratio", f"must be in [0, 0.5), got {nu}")
+    nu = validation.poisson_ratio("poisson_ratio", poisson_ratio)
     e_star = e_mod / (2.0 * (1.0 - nu * nu))
     big, small = 1.0 / (2.0 * min(rw, rr)), 1.0 / (2.0 * max(rw, rr))  # curvatures B >= A
     ratio = big / small

@@ -1,4 +1,4 @@
-"""Tests of wheelrail.contact_filter: the CNOSSOS-EU table, the Hertz filter, filtered spectra."""
+"""Tests of wheelrail.contact_filters: the CNOSSOS-EU table, the Hertz filter, filtered spectra."""
 
 from __future__ import annotations
 
@@ -13,12 +13,12 @@ import scipy.special
 
 import wheelrail
 from wheelrail import InputError, contact_filter
-from wheelrail.contact_filter import cnossos_table, hertz_semi_axes
+from wheelrail.contact_filters import cnossos_table, hertz_semi_axes
 from wheelrail.paper import CONTACT
 from wheelrail.roughness import CORRUGATED_140, ISO3095_LIMIT, generate
 from wheelrail.spectra import third_octave
 
-cf_module = importlib.import_module("wheelrail.contact_filter")
+cf_module = importlib.import_module("wheelrail.contact_filters")
 
 # A selection of the CNOSSOS-EU contact filter table (Directive (EU) 2015/996, Appendix G, as
 # amended by Delegated Directive (EU) 2021/1226), typed in by hand from the NoiseModelling
@@ -132,6 +132,21 @@ def test_hertz_semi_axes_circular_limit_is_the_closed_form():
     # nearly circular: continuous with it (the elliptic solution, e -> 0)
     a2, b2 = hertz_semi_axes(80e3, wheel_radius=0.4, rail_radius=0.4 * (1 + 1e-6))
     assert a2 == pytest.approx(a, rel=1e-5) and b2 == pytest.approx(a, rel=1e-5)
+
+
+def test_hertz_semi_axes_takes_the_poisson_range_contact_takes():
+    # One rule for nu everywhere, (-1, 0.5): Contact accepts it, so must the ellipse.
+    # E* = E / (2 (1 - nu^2)) grows with |nu| and the eccentricity does not depend on it, so both
+    # semi-axes scale as E*^(-1/3) (Johnson 1985, section 4.2); 1e-12: the root finder's tolerance.
+    base = hertz_semi_axes(50e3, poisson_ratio=0.0)
+    for nu in (-0.5, 0.3):
+        a, b = hertz_semi_axes(50e3, poisson_ratio=nu)
+        ratio = ((1 - nu * nu) / 1.0) ** (1 / 3)  # a ~ E*^(-1/3), the shape unchanged
+        assert a == pytest.approx(base[0] * ratio, rel=1e-12)
+        assert b == pytest.approx(base[1] * ratio, rel=1e-12)
+    for bad in (-1.0, 0.5, float("nan")):
+        with pytest.raises(InputError, match=r"^poisson_ratio: "):
+            hertz_semi_axes(50e3, poisson_ratio=bad)
 
 
 def test_hertz_ellipse_gives_the_papers_hertz_constant():

@@ -21,17 +21,14 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-import scipy.linalg
 
 import wheelrail
 from wheelrail.linear import state_space, transfer_functions
 
-DT = 2e-6
-AMPLITUDE = 2e-8  # m per line
-LINES = 20.0 * np.array([5, 7, 9, 11, 15, 21, 27, 35, 45, 59, 71, 85, 105, 125, 155, 199])
-RAMP = 0.030
-SETTLE = 0.060
-WINDOW = 0.050
+import multisine as ms
+
+DESIGN = ms.MultiSine(amplitude=2e-8)  # 0.02 um per line; the rest as tests/multisine.py
+DT, LINES = DESIGN.dt, DESIGN.lines
 DB_TOL = 0.05
 DEG_TOL = 0.5
 OFFSETS = (0.0, 0.010, 0.030)
@@ -55,60 +52,25 @@ def wheel_modes(coupled: bool = True) -> wheelrail.WheelModes:
 WHEEL = wheelrail.Wheel(modes=wheel_modes())
 
 
-def multisine(dt=DT):
-    phases = np.random.default_rng(20020801).uniform(-np.pi, np.pi, LINES.size)
-    n = int(round((SETTLE + WINDOW) / dt)) + 1
-    t = np.arange(n) * dt
-    r = np.zeros(n)
-    for f, p in zip(LINES, phases):
-        r += AMPLITUDE * np.cos(2 * np.pi * f * t + p)
-    ramp = t < RAMP
-    r[ramp] *= 0.5 - 0.5 * np.cos(np.pi * t[ramp] / RAMP)
-    return r
+def multisine():
+    return DESIGN.roughness()
 
 
-def measure(outputs, r, dt=DT):
-    n_win = int(round(WINDOW / dt))
-    sl = slice(r.size - n_win, r.size)
-    window = np.hanning(n_win + 1)[:-1]
-    bins = np.rint(LINES * WINDOW).astype(int)
-    ref = np.fft.rfft(window * r[sl])[bins]
-    return {name: np.fft.rfft(window * y[sl])[bins] / ref for name, y in outputs.items()}
+def measure(outputs, r):
+    return DESIGN.measure(outputs, r)
 
 
 def errors(measured, offset, wheel=WHEEL):
-    lin = transfer_functions(LINES, offset=offset, wheel=wheel)
-    out = {}
-    for name in FORCES:
-        ratio = measured[name] / getattr(lin, name)
-        out[name] = (
-            float(np.max(np.abs(20 * np.log10(np.abs(ratio))))),
-            float(np.max(np.abs(np.angle(ratio, deg=True)))),
-        )
-    return out
+    return ms.errors(measured, transfer_functions(LINES, offset=offset, wheel=wheel), FORCES)
 
 
-def report(errs):
-    return "; ".join(f"{k}: {db:.4f} dB, {deg:.4f} deg" for k, (db, deg) in errs.items())
+report = ms.report
 
 
 def simulate_linear(offset, r, wheel=WHEEL, dt=DT):
     """The linearised model (state_space, with the wheel modes as states) discretised exactly for
     a roughness linear between samples."""
-    sys = state_space(offset=offset, wheel=wheel)
-    a, b = np.asarray(sys.a), np.asarray(sys.b)
-    n = b.size
-    aug = np.zeros((n + 2, n + 2))
-    aug[:n, :n] = a * dt
-    aug[:n, n] = b * dt
-    aug[n, n + 1] = 1.0
-    e = scipy.linalg.expm(aug)
-    phi, g0, g1 = e[:n, :n], e[:n, n] - e[:n, n + 1], e[:n, n + 1]
-    z = np.zeros((r.size, n))
-    for i in range(r.size - 1):
-        z[i + 1] = phi @ z[i] + g0 * r[i] + g1 * r[i + 1]
-    y = z @ sys.c.T + r[:, None] * sys.d
-    return dict(zip(sys.outputs, y.T))
+    return ms.simulate_exact(state_space(offset=offset, wheel=wheel), r, dt)
 
 
 def test_the_two_linear_assemblies_agree_with_modes():

@@ -30,60 +30,35 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-import scipy.linalg
 
 import wheelrail
 from wheelrail.linear import RESPONSES, state_space, transfer_functions
 
-DT = 2e-6
-AMPLITUDE = 1e-7  # m per line
-LINES = 20.0 * np.array([5, 7, 9, 11, 15, 21, 27, 35, 45, 59, 71, 85, 105, 125, 155, 199])
-RAMP = 0.030  # s, raised-cosine switch-on
-SETTLE = 0.060  # s discarded (includes the ramp)
-WINDOW = 0.050  # s analysed: 1 / 20 Hz
+import multisine as ms
+
+DESIGN = ms.MultiSine(amplitude=1e-7)  # 0.1 um per line; 30 ms ramp, 60 ms settle, 50 ms window
+DT, LINES, WINDOW = DESIGN.dt, DESIGN.lines, DESIGN.window
 DB_TOL = 0.05
 DEG_TOL = 0.5
 OFFSETS = (0.010, 0.030)
 
 
-def multisine(dt=DT):
-    """The roughness r[i] at t = i dt, and the line phases (fixed, so the test is repeatable)."""
-    phases = np.random.default_rng(20020801).uniform(-np.pi, np.pi, LINES.size)
-    n = int(round((SETTLE + WINDOW) / dt)) + 1
-    t = np.arange(n) * dt
-    r = np.zeros(n)
-    for f, p in zip(LINES, phases):
-        r += AMPLITUDE * np.cos(2 * np.pi * f * t + p)
-    ramp = t < RAMP
-    r[ramp] *= 0.5 - 0.5 * np.cos(np.pi * t[ramp] / RAMP)
-    return t, r
+def multisine():
+    """The time axis and the roughness r[i] at t = i dt."""
+    r = DESIGN.roughness()
+    return np.arange(r.size) * DT, r
 
 
-def measure(outputs, r, dt=DT):
-    """Transfer functions at the lines from series sampled with r: Hann-windowed DFT ratio."""
-    n_win = int(round(WINDOW / dt))
-    sl = slice(r.size - n_win, r.size)
-    window = np.hanning(n_win + 1)[:-1]  # periodic Hann: exactly 3 non-zero DFT coefficients
-    bins = np.rint(LINES * WINDOW).astype(int)
-    ref = np.fft.rfft(window * r[sl])[bins]
-    return {name: np.fft.rfft(window * y[sl])[bins] / ref for name, y in outputs.items()}
+def measure(outputs, r):
+    return DESIGN.measure(outputs, r)
 
 
 def errors(measured, offset, track=None):
     """Worst |level difference| (dB) and |phase difference| (deg) per response."""
-    lin = transfer_functions(LINES, offset=offset, track=track)
-    out = {}
-    for name in RESPONSES:
-        ratio = measured[name] / getattr(lin, name)
-        out[name] = (
-            float(np.max(np.abs(20 * np.log10(np.abs(ratio))))),
-            float(np.max(np.abs(np.angle(ratio, deg=True)))),
-        )
-    return out
+    return ms.errors(measured, transfer_functions(LINES, offset=offset, track=track), RESPONSES)
 
 
-def report(errs):
-    return "; ".join(f"{k}: {db:.4f} dB, {deg:.4f} deg" for k, (db, deg) in errs.items())
+report = ms.report
 
 
 def rk4_frequency_response(sys, f, dt):
@@ -133,20 +108,7 @@ def test_rk4_discretisation_error_is_well_inside_tolerance(offset):
 def simulate_linear(offset, r, dt=DT):
     """The linearised model run in the time domain: the exact discretisation for a roughness
     linear between samples (first-order hold), so its only errors are the design's own."""
-    sys = state_space(offset=offset)
-    a, b = np.asarray(sys.a), np.asarray(sys.b)
-    n = b.size
-    aug = np.zeros((n + 2, n + 2))
-    aug[:n, :n] = a * dt
-    aug[:n, n] = b * dt
-    aug[n, n + 1] = 1.0
-    e = scipy.linalg.expm(aug)
-    phi, g0, g1 = e[:n, :n], e[:n, n] - e[:n, n + 1], e[:n, n + 1]
-    z = np.zeros((r.size, n))
-    for i in range(r.size - 1):
-        z[i + 1] = phi @ z[i] + g0 * r[i] + g1 * r[i + 1]
-    y = z @ sys.c.T + r[:, None] * sys.d
-    return dict(zip(sys.outputs, y.T))
+    return ms.simulate_exact(state_space(offset=offset), r, dt)
 
 
 @pytest.mark.parametrize("offset", OFFSETS)

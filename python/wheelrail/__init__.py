@@ -16,12 +16,13 @@ from . import (
     reproduce,
     roughness,
     spectra,
+    statespace,
     validation,
 )
 from ._core import InputError, SimulationError, __version__
 from .contact_filter import contact_filter, hertz_semi_axes
 from .defects import Profile
-from .discrete import DiscreteTrack, TrackModes
+from .discrete import DiscreteTrack, TrackModes, ViscousDamping
 from .fitting import FitQuality, fit_receptance, fit_track, fit_track_csv
 from .impacts import ImpactStudy, impact_study
 from .montecarlo import EnsembleResult, FailedRealisation, ensemble
@@ -36,6 +37,7 @@ from .receptance import (
 from .roughness import CORRUGATED_140, ISO3095_LIMIT, RoughnessSpectrum, generate
 from .simulation import SimulationResult, simulate, stable_time_step
 from .spectra import third_octave
+from .statespace import StateSpaceModes
 from .sweep import SweepResult, sweep
 from .track import TrackModel, TransferFunction
 from .wheelmodes import WheelModes
@@ -56,11 +58,13 @@ __all__ = [
     "RoughnessSpectrum",
     "SimulationError",
     "SimulationResult",
+    "StateSpaceModes",
     "SweepResult",
     "TrackModel",
     "TrackModes",
     "TrackParameters",
     "TransferFunction",
+    "ViscousDamping",
     "Wheel",
     "WheelModes",
     "__version__",
@@ -85,6 +89,7 @@ __all__ = [
     "simulate",
     "spectra",
     "stable_time_step",
+    "statespace",
     "sweep",
     "third_octave",
     "validation",

@@ -43,14 +43,19 @@ import scipy.sparse.linalg
 
 from . import validation
 from .receptance import TrackParameters, _frequencies
+from .statespace import StateSpaceModes, quadratic_modes
+from .timoshenko import _element_mass, _element_stiffness, _shape
 
 __all__ = [
     "DEFAULT_N_BAYS",
     "DEFAULT_ELEMENTS_PER_BAY",
     "DiscreteTrack",
+    "StateSpaceModes",
     "TrackModes",
+    "ViscousDamping",
     "pinned_pinned_frequency",
     "plot_discrete_receptance",
+    "support_resonances",
 ]
 
 #: Default number of bays: with the graded end zones, 81 bays (49.2 m of rail) put the
@@ -63,79 +68,16 @@ DEFAULT_N_BAYS = 81
 #: convergence"; the element converges at second order in Table 1's shear-flexible rail).
 DEFAULT_ELEMENTS_PER_BAY = 16
 
+#: Default ``fmax`` of :meth:`DiscreteTrack.state_space_modes`, Hz (``docs/discrete.md``,
+#: "Time-domain damping and state-space modes").
+DEFAULT_STATE_SPACE_FMAX = 15e3
+
 #: Bays at each end of the rail over which the rail's loss factor is raised (graded, so that
 #: the end zones absorb the bending waves rather than reflect them; ``docs/discrete.md``).
 DEFAULT_END_BAYS = 10
 
 #: Extra rail loss factor at the rail's ends (a quadratic ramp over the end zone).
 DEFAULT_END_LOSS_FACTOR = 0.3
-
-#: Gauss-Legendre points for the consistent mass integral (the integrand is a polynomial of
-#: degree 6 in the element coordinate, integrated exactly by 4 points).
-_GAUSS = np.polynomial.legendre.leggauss(4)
-
-
-# --------------------------------------------------------------------------------------------
-# the Timoshenko element (Friedman & Kosmatka 1993)
-
-
-def _shape(xi: np.ndarray, le: float, phi: float) -> tuple[np.ndarray, np.ndarray]:
-    """Interdependent shape functions at ``xi = x / le`` in [0, 1] (F&K 1993, eq. 13).
-
-    Returns ``(N_w, N_theta)``, each of shape ``(len(xi), 4)``, for the element DOFs
-    ``[w1, theta1, w2, theta2]`` with ``theta`` the rotation of the cross-section (``= dw/dx``
-    without shear).  ``phi = 12 EI / (kappa G A le^2)`` is the shear parameter.
-    """
-    xi = np.asarray(xi, dtype=float)
-    c = 1.0 / (1.0 + phi)
-    x2, x3 = xi * xi, xi * xi * xi
-    nw = np.stack(
-        [
-            c * (2.0 * x3 - 3.0 * x2 - phi * xi + 1.0 + phi),
-            c * le * (x3 - (2.0 + 0.5 * phi) * x2 + (1.0 + 0.5 * phi) * xi),
-            -c * (2.0 * x3 - 3.0 * x2 - phi * xi),
-            c * le * (x3 - (1.0 - 0.5 * phi) * x2 - 0.5 * phi * xi),
-        ],
-        axis=-1,
-    )
-    nt = np.stack(
-        [
-            6.0 * c / le * (x2 - xi),
-            c * (3.0 * x2 - (4.0 + phi) * xi + 1.0 + phi),
-            -6.0 * c / le * (x2 - xi),
-            c * (3.0 * x2 - (2.0 - phi) * xi),
-        ],
-        axis=-1,
-    )
-    return nw, nt
-
-
-def _element_stiffness(le: float, EI: float, kGA: float) -> np.ndarray:
-    """Element stiffness matrix (F&K 1993, eq. 17); exact for a statically loaded beam."""
-    phi = 12.0 * EI / (kGA * le * le)
-    L = le
-    return (EI / ((1.0 + phi) * L**3)) * np.array(
-        [
-            [12.0, 6.0 * L, -12.0, 6.0 * L],
-            [6.0 * L, (4.0 + phi) * L * L, -6.0 * L, (2.0 - phi) * L * L],
-            [-12.0, -6.0 * L, 12.0, -6.0 * L],
-            [6.0 * L, (2.0 - phi) * L * L, -6.0 * L, (4.0 + phi) * L * L],
-        ]
-    )
-
-
-def _element_mass(le: float, rhoA: float, rhoI: float, phi: float) -> np.ndarray:
-    """Consistent mass: ``int rho A N_w^T N_w + rho I N_theta^T N_theta dx`` (F&K 1993, eq. 19-21).
-
-    Integrated by 4-point Gauss-Legendre quadrature, exact for these degree-6 polynomials, so it
-    is the closed form of F&K's eq. 20-21 (checked in ``tests/test_discrete.py``).
-    """
-    t, wts = _GAUSS
-    xi = 0.5 * (t + 1.0)
-    nw, nt = _shape(xi, le, phi)
-    wq = 0.5 * le * wts
-    return rhoA * (nw.T * wq) @ nw + rhoI * (nt.T * wq) @ nt
-
 
 # --------------------------------------------------------------------------------------------
 # input checks
@@ -174,6 +116,83 @@ def _positions(position: Any) -> np.ndarray:
 
 
 # --------------------------------------------------------------------------------------------
+# the causal (viscous) damping
+
+
+def support_resonances(params: TrackParameters) -> tuple[float, float]:
+    """The two resonances of the locally reacting support, Hz: ``(track on ballast, rail on pad)``.
+
+    Rail mass ``rho A`` on the pad ``k_pv`` over the sleeper mass ``m_s`` on the ballast
+    ``k_bv`` (all per unit length, Table 1), the two-mass system whose natural frequencies are
+    the roots of ``(k_pv - rho A w^2)(k_pv + k_bv - m_s w^2) = k_pv^2``: 79.6 and 550 Hz for
+    Table 1, the receptance peaks of section 2 ("about 80 Hz, track on ballast; 550 Hz, rail on
+    pads").  The ballast's loss matters most at the lower, where the whole track bounces on it;
+    the pad's at the upper, where the rail bounces on the pads over nearly still sleepers.
+
+    Examples
+    --------
+    >>> [round(x, 1) for x in support_resonances(TrackParameters())]
+    [79.6, 549.6]
+    """
+    mr, ms = params.rho * params.A, params.m_s
+    kp, kb = params.k_pv, params.k_bv
+    a = mr * ms
+    b = -(mr * (kp + kb) + ms * kp)
+    c = kp * kb
+    disc = math.sqrt(b * b - 4.0 * a * c)
+    w2_low = 2.0 * c / (-b + disc)  # the smaller root without cancellation
+    w2_high = (-b + disc) / (2.0 * a)
+    return math.sqrt(w2_low) / (2.0 * math.pi), math.sqrt(w2_high) / (2.0 * math.pi)
+
+
+@dataclass(frozen=True)
+class ViscousDamping:
+    """Reference frequencies of the causal (viscous) damping of a :class:`DiscreteTrack`, Hz.
+
+    Hysteretic damping ``k (1 + i eta)`` is replaced, element by element, by a viscous damper
+    ``c = eta k / omega_ref`` with the same dissipation at ``omega_ref = 2 pi f_ref``
+    (``c omega = eta k`` there; below it the damper dissipates less, above it more).  ``None``
+    takes the default, chosen where that element's loss matters most:
+
+    * ``pad``: the rail-on-pad resonance, the upper of :func:`support_resonances` (550 Hz for
+      Table 1), where the rail moves on the pads over nearly still sleepers and the pad damper
+      sets the peak;
+    * ``ballast``: the track-on-ballast resonance, the lower of :func:`support_resonances`
+      (79.6 Hz), where the whole track bounces on the ballast; above the pad resonance the pads
+      isolate the sleepers and the ballast damper hardly matters;
+    * ``rail``: the pinned-pinned frequency (:func:`pinned_pinned_frequency`, 1060 Hz for
+      Table 1 at 0.6 m): the rail's own loss ``eta_r`` enters as stiffness-proportional damping
+      ``eta_r K_e / omega_ref`` of each element, and matters most where the supports hardly
+      damp the rail, the pinned-pinned mode with its nodes at the sleepers;
+    * ``end``: the graded end-zone loss, as the same stiffness-proportional element damping
+      ``eta_end,e K_e / omega_ref``; by default the rail's reference.  Stiffness-proportional
+      damping grows with frequency, so the end zones absorb the short waves (which the
+      supports damp least) more than the hysteretic zone does and the long ones less.
+
+    Parameters
+    ----------
+    pad, ballast, rail, end : float or None
+        Reference frequencies, Hz (finite, positive), or ``None`` for the default above.
+
+    Examples
+    --------
+    >>> ViscousDamping(pad=600.0).pad
+    600.0
+    """
+
+    pad: float | None = None
+    ballast: float | None = None
+    rail: float | None = None
+    end: float | None = None
+
+    def __post_init__(self) -> None:
+        for name in ("pad", "ballast", "rail", "end"):
+            value = getattr(self, name)
+            if value is not None:
+                object.__setattr__(self, name, _positive(name, value))
+
+
+# --------------------------------------------------------------------------------------------
 # the track
 
 
@@ -208,6 +227,15 @@ class DiscreteTrack:
         pads and ballast keep their nominal-``L`` values whatever the local spacing.
     seed : int or None
         Seed for ``numpy.random.default_rng`` when any coefficient of variation is positive.
+    end_bays : int
+        Bays at each end over which the rail's loss factor is graded up (:data:`DEFAULT_END_BAYS`).
+    end_loss_factor : float
+        Extra rail loss factor at the rail ends (:data:`DEFAULT_END_LOSS_FACTOR`).
+    damping : ViscousDamping
+        Reference frequencies of the causal (viscous) counterpart of the hysteretic damping,
+        used by :meth:`damping_matrix`, :meth:`viscous_receptance` and
+        :meth:`state_space_modes` (the frequency-domain :meth:`vertical_receptance` is
+        hysteretic and does not use it).
 
     Raises
     ------
@@ -236,6 +264,7 @@ class DiscreteTrack:
     seed: int | None = None
     end_bays: int = DEFAULT_END_BAYS
     end_loss_factor: float = DEFAULT_END_LOSS_FACTOR
+    damping: ViscousDamping = field(default_factory=ViscousDamping)
     # derived in __post_init__: bay lengths, per-support stiffnesses, cached matrices and modes
     _bays: np.ndarray = field(init=False, repr=False, compare=False)
     _pad: np.ndarray = field(init=False, repr=False, compare=False)
@@ -267,6 +296,11 @@ class DiscreteTrack:
         object.__setattr__(
             self, "end_loss_factor", _nonnegative("end_loss_factor", self.end_loss_factor)
         )
+        if not isinstance(self.damping, ViscousDamping):
+            raise validation.error(
+                "damping",
+                f"must be a ViscousDamping instance, got {type(self.damping).__name__}",
+            )
         if self.spacing_cv >= 0.5:
             raise validation.error("spacing_cv", f"must be below 0.5, got {self.spacing_cv!r}")
         if self.seed is not None and (
@@ -363,7 +397,7 @@ class DiscreteTrack:
         zone = self.end_bays * L + 0.5 * L
         depth = np.maximum(zone - np.minimum(centre, node_x[-1] - centre), 0.0) / zone
         eta_end = self.end_loss_factor * depth**2 if self.end_bays > 0 else np.zeros(le.size)
-        rows, cols, kv, mv, kiv = [], [], [], [], []
+        rows, cols, kv, mv, kiv, kev = [], [], [], [], [], []
         idx = np.arange(4)
         for e, length in enumerate(le):
             phi = 12.0 * EI / (kGA * length * length)
@@ -374,12 +408,15 @@ class DiscreteTrack:
             cols.append(np.tile(dofs, 4))
             kv.append(ke.ravel())
             kiv.append((p.eta_r + eta_end[e]) * ke.ravel())
+            kev.append(eta_end[e] * ke.ravel())
             mv.append(me.ravel())
         rows_r = np.concatenate(rows)
         cols_r = np.concatenate(cols)
         shape = (n_dof, n_dof)
         k_rail = scipy.sparse.coo_matrix((np.concatenate(kv), (rows_r, cols_r)), shape).tocsc()
         k_rail_i = scipy.sparse.coo_matrix((np.concatenate(kiv), (rows_r, cols_r)), shape).tocsc()
+        # sum_e eta_end,e K_e: the end zones' extra loss, for the viscous damping matrix
+        k_rail_end = scipy.sparse.coo_matrix((np.concatenate(kev), (rows_r, cols_r)), shape).tocsc()
         m = scipy.sparse.coo_matrix((np.concatenate(mv), (rows_r, cols_r)), shape).tolil()
         s_dof = 2 * n_nodes + np.arange(self.n_bays + 1)
         r_dof = 2 * sleeper_node
@@ -399,6 +436,7 @@ class DiscreteTrack:
             "n_dof": n_dof,
             "k_rail": k_rail,
             "k_rail_i": k_rail_i,
+            "k_rail_end": k_rail_end,
             "eta_end": eta_end,
             "k_pad": k_pad,
             "k_bal": k_bal,
@@ -497,6 +535,155 @@ class DiscreteTrack:
         u = scipy.sparse.linalg.spsolve(k.tocsc(), rhs)
         value = n @ u[dofs]
         return complex(value) if damped else float(value)
+
+    # ---------------------------------------------------------------- causal damping
+
+    def reference_frequencies(self) -> dict[str, float]:
+        """The viscous dampers' reference frequencies, Hz, with the defaults resolved.
+
+        Examples
+        --------
+        >>> {k: round(v, 1) for k, v in DiscreteTrack().reference_frequencies().items()}
+        {'pad': 549.6, 'ballast': 79.6, 'rail': 1060.3, 'end': 1060.3}
+        """
+        d = self.damping
+        f_ballast, f_pad = support_resonances(self.params)
+        f_rail = pinned_pinned_frequency(self.params, spacing=self.spacing)
+        rail = f_rail if d.rail is None else d.rail
+        return {
+            "pad": f_pad if d.pad is None else d.pad,
+            "ballast": f_ballast if d.ballast is None else d.ballast,
+            "rail": rail,
+            "end": rail if d.end is None else d.end,
+        }
+
+    def damping_matrix(self) -> Any:
+        """Viscous damping matrix ``C`` (scipy sparse, N s/m), the causal counterpart of ``K_i``.
+
+        ``C = eta_p K_pad / w_pad + eta_b K_ballast / w_ballast
+        + sum_e (eta_r / w_rail + eta_end,e / w_end) K_e``: each hysteretic element ``eta k``
+        becomes a damper of equal dissipation at its reference frequency ``w = 2 pi f_ref``
+        (:meth:`reference_frequencies`); the rail's and the end zones' loss are
+        stiffness-proportional element damping.  DOFs as in :meth:`stiffness_matrices`.
+        Statics (``K_r``) are unchanged.
+        """
+        key = ("damping", self.damping)
+        if key in self._cache:
+            return self._cache[key]
+        mesh, p = self._mesh(), self.params
+        w = {k: 2.0 * np.pi * v for k, v in self.reference_frequencies().items()}
+        c = (
+            (p.eta_p / w["pad"]) * mesh["k_pad"]
+            + (p.eta_b / w["ballast"]) * mesh["k_bal"]
+            + (p.eta_r / w["rail"]) * mesh["k_rail"]
+            + (1.0 / w["end"]) * mesh["k_rail_end"]
+        ).tocsc()
+        self._cache[key] = c
+        return c
+
+    def viscous_receptance(self, f: Any, *, position: Any = 0.0) -> np.ndarray:
+        """Vertical point receptance of the viscous (causal) track at ``position``, m/N.
+
+        A direct sparse solve ``(K_r + i omega C - omega^2 M) u = N(x)`` at each frequency,
+        ``alpha = N(x)^T u``, as :meth:`vertical_receptance` with ``C`` of
+        :meth:`damping_matrix` in place of the hysteretic ``K_i / omega``.
+
+        Examples
+        --------
+        >>> t = DiscreteTrack(n_bays=21, end_bays=4)
+        >>> a_v = t.viscous_receptance(550.0, position=0.0)
+        >>> a_h = t.vertical_receptance(550.0, position=0.0)
+        >>> bool(abs(abs(a_v) / abs(a_h) - 1.0) < 0.1)  # equal dissipation at the pad reference
+        True
+        """
+        arr = _frequencies(f)
+        x = _positions(position)
+        if x.ndim:
+            raise validation.error(
+                "position", f"must be a single number, got an array of shape {x.shape}"
+            )
+        dofs, n = self._load_vector(float(self.position(x)))
+        k_r, _ = self.stiffness_matrices()
+        c = self.damping_matrix()
+        m = self._mesh()["m"]
+        rhs = np.zeros(k_r.shape[0], dtype=complex)
+        rhs[dofs] = n
+        out = np.empty(arr.size, dtype=complex)
+        for j, fj in enumerate(arr.ravel()):
+            w = 2.0 * np.pi * fj
+            u = scipy.sparse.linalg.splu((k_r + 1j * w * c - w * w * m).tocsc()).solve(rhs)
+            out[j] = n @ u[dofs]
+        return out.reshape(arr.shape)
+
+    def state_space_modes(
+        self, *, fmax: float = DEFAULT_STATE_SPACE_FMAX, method: str = "auto"
+    ) -> StateSpaceModes:
+        """Causal complex modes of the viscous track with |lam| <= 2 pi fmax (StateSpaceModes).
+
+        Solves ``(lam^2 M + lam C + K_r) phi = 0`` (:func:`wheelrail.statespace.quadratic_modes`:
+        dense first-order eigenproblem up to ``statespace.DENSE_MAX_DOF`` DOFs, shift-invert
+        ARPACK above), normalises ``phi^T (2 lam M + C) phi = 1`` and keeps one of each conjugate
+        pair (weight 2) and the real, overdamped ones (weight +-1), with the static flexibility
+        of the modes left out tabulated per element (``residual_blocks``).  Cached per ``fmax``.
+
+        Parameters
+        ----------
+        fmax : float, keyword-only
+            Largest ``|lam| / 2 pi`` kept, Hz (for an underdamped mode, its undamped natural
+            frequency).
+        method : {"auto", "dense", "arnoldi"}, keyword-only
+            Eigensolver (:func:`wheelrail.statespace.quadratic_modes`).
+
+        Returns
+        -------
+        StateSpaceModes
+
+        Examples
+        --------
+        >>> t = DiscreteTrack(n_bays=9, elements_per_bay=4, end_bays=3)
+        >>> ss = t.state_space_modes(fmax=5e3)
+        >>> ss.rail_shapes.shape[:2] == (ss.node_x.size, 2), set(ss.weight) <= {2.0, 1.0, -1.0}
+        (True, True)
+        """
+        fmax = _positive("fmax", fmax)
+        key = ("state_space", fmax, method, self.damping)
+        if key in self._cache:
+            return self._cache[key]
+        k_r, _ = self.stiffness_matrices()
+        c = self.damping_matrix()
+        mesh = self._mesh()
+        lam, shapes, weight = quadratic_modes(
+            mesh["m"], c, k_r, omega_max=2.0 * np.pi * fmax, method=method
+        )
+        if lam.size == 0:
+            raise validation.error("fmax", f"no mode of the track lies below it, got {fmax!r}")
+        n_nodes = mesh["node_x"].size
+        n_el = n_nodes - 1
+        rail = shapes[: 2 * n_nodes]
+        # the exact static flexibility on each element's four DOFs, (K_r^-1)_ee
+        lu = scipy.sparse.linalg.splu(k_r.tocsc())
+        eye = np.zeros((k_r.shape[0], 2 * n_nodes))
+        eye[np.arange(2 * n_nodes), np.arange(2 * n_nodes)] = 1.0
+        g = lu.solve(eye)[: 2 * n_nodes]
+        idx = 2 * np.arange(n_el)[:, None] + np.arange(4)[None, :]
+        blocks = g[idx[:, :, None], idx[:, None, :]]
+        # minus the kept modes' static part, sum_j w_j Re(phi_e phi_e^T / (-lam_j))
+        pe = rail[idx]  # (n_el, 4, m)
+        modal = np.einsum("eam,ebm,m->eab", pe, pe, weight / (-lam)).real
+        result = StateSpaceModes(
+            track=self,
+            lam=lam,
+            rail_shapes=np.ascontiguousarray(rail.reshape(n_nodes, 2, -1)),
+            weight=weight,
+            node_x=mesh["node_x"].copy(),
+            element_length=mesh["le"].copy(),
+            element_phi=mesh["phi"].copy(),
+            residual_blocks=blocks - modal,
+            omega_max=2.0 * np.pi * fmax,
+            shapes=shapes,
+        )
+        self._cache[key] = result
+        return result
 
     # ---------------------------------------------------------------- modes
 

@@ -323,3 +323,23 @@ def test_bad_input(small):
         small.viscous_receptance(100.0, position=1.5)
     with pytest.raises(wr.InputError, match="^f: "):
         small.viscous_receptance(-1.0)
+
+
+def test_viscous_is_close_to_hysteretic_and_the_tuned_references_help(small):
+    # the causal model against the hysteretic one over 50 Hz - 5 kHz at the sleeper and
+    # mid-span.  The default track measures 1.0-1.1 dB rms with the default references and
+    # 1.2 dB with the pad at its resonance / the rail at the pinned-pinned frequency
+    # (docs/discrete.md); this 21-bay track measures 1.13 and 1.22 dB
+    def rms(t):
+        e = np.concatenate(
+            [
+                db(t.viscous_receptance(F, position=x), t.vertical_receptance(F, position=x))
+                for x in (0.0, 0.5)
+            ]
+        )
+        return np.sqrt(np.mean(e**2))
+
+    tuned = rms(small)
+    physical = rms(small.replace(damping=ViscousDamping(pad=549.6, rail=1060.3)))
+    assert tuned < 1.4
+    assert tuned < physical

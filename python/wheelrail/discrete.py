@@ -43,7 +43,7 @@ import scipy.sparse.linalg
 
 from . import validation
 from .receptance import TrackParameters, _frequencies
-from .statespace import StateSpaceModes, quadratic_modes
+from .statespace import DENSE_MAX_DOF, StateSpaceModes, quadratic_modes
 from .timoshenko import _element_mass, _element_stiffness, _shape
 
 __all__ = [
@@ -55,6 +55,7 @@ __all__ = [
     "ViscousDamping",
     "pinned_pinned_frequency",
     "plot_discrete_receptance",
+    "plot_viscous_receptance",
     "support_resonances",
 ]
 
@@ -154,20 +155,33 @@ class ViscousDamping:
     (``c omega = eta k`` there; below it the damper dissipates less, above it more).  ``None``
     takes the default, chosen where that element's loss matters most:
 
-    * ``pad``: the rail-on-pad resonance, the upper of :func:`support_resonances` (550 Hz for
-      Table 1), where the rail moves on the pads over nearly still sleepers and the pad damper
-      sets the peak;
+    * ``pad``: the pinned-pinned frequency (:func:`pinned_pinned_frequency`, 1060 Hz for
+      Table 1 at 0.6 m).  The pads' loss sets the rail-on-pad resonance (550 Hz, the upper of
+      :func:`support_resonances`) and the decay of the bending waves that propagate above it;
+      a reference at the resonance itself under-damps the pinned-pinned band and over-damps
+      2-5 kHz by up to 9x (``c omega / k`` grows with frequency), which the pinned-pinned
+      frequency, in the middle of the band where the pads act, balances;
     * ``ballast``: the track-on-ballast resonance, the lower of :func:`support_resonances`
       (79.6 Hz), where the whole track bounces on the ballast; above the pad resonance the pads
-      isolate the sleepers and the ballast damper hardly matters;
-    * ``rail``: the pinned-pinned frequency (:func:`pinned_pinned_frequency`, 1060 Hz for
-      Table 1 at 0.6 m): the rail's own loss ``eta_r`` enters as stiffness-proportional damping
-      ``eta_r K_e / omega_ref`` of each element, and matters most where the supports hardly
-      damp the rail, the pinned-pinned mode with its nodes at the sleepers;
+      isolate the sleepers and the ballast damper hardly matters (the error is least at this
+      reference: 65 Hz or 100 Hz are worse);
+    * ``rail``: the second pinned-pinned frequency (``order=2``, 2816 Hz): the rail's own loss
+      ``eta_r`` enters as stiffness-proportional damping ``eta_r K_e / omega_ref`` of each
+      element and sets the heights of the pinned-pinned peaks (their modes have nodes at the
+      sleepers, so the pads hardly damp them); 2816 Hz balances the first order against the
+      second and third (at the first order, 1060 Hz, the second peak is 5.6 dB low);
     * ``end``: the graded end-zone loss, as the same stiffness-proportional element damping
-      ``eta_end,e K_e / omega_ref``; by default the rail's reference.  Stiffness-proportional
-      damping grows with frequency, so the end zones absorb the short waves (which the
-      supports damp least) more than the hysteretic zone does and the long ones less.
+      ``eta_end,e K_e / omega_ref``; by default the rail's reference.  It grows with frequency,
+      so the end zones absorb the short waves (which the supports damp least) more than the
+      hysteretic zone does and the long ones less; the track-length convergence holds
+      (``docs/discrete.md``).  It also puts the slow real eigenvalues of the overdamped
+      end-zone element modes, which accumulate at ``-omega_ref / eta_end`` (9.1 kHz for the
+      default zone), above the ``fmax`` a moving wheel needs.
+
+    With these defaults the viscous receptance of the default track is within 1.0-1.1 dB rms
+    (4.3 dB max) of the hysteretic one over 50 Hz - 5 kHz, against 1.2 dB rms (5.6 dB max)
+    with the pad at its resonance and the rail at the pinned-pinned frequency
+    (``docs/discrete.md``, "Time-domain damping and state-space modes").
 
     Parameters
     ----------
@@ -544,14 +558,15 @@ class DiscreteTrack:
         Examples
         --------
         >>> {k: round(v, 1) for k, v in DiscreteTrack().reference_frequencies().items()}
-        {'pad': 549.6, 'ballast': 79.6, 'rail': 1060.3, 'end': 1060.3}
+        {'pad': 1060.3, 'ballast': 79.6, 'rail': 2816.1, 'end': 2816.1}
         """
         d = self.damping
-        f_ballast, f_pad = support_resonances(self.params)
-        f_rail = pinned_pinned_frequency(self.params, spacing=self.spacing)
-        rail = f_rail if d.rail is None else d.rail
+        f_ballast, _ = support_resonances(self.params)
+        f_pp = pinned_pinned_frequency(self.params, spacing=self.spacing)
+        f_pp2 = pinned_pinned_frequency(self.params, spacing=self.spacing, order=2)
+        rail = f_pp2 if d.rail is None else d.rail
         return {
-            "pad": f_pad if d.pad is None else d.pad,
+            "pad": f_pp if d.pad is None else d.pad,
             "ballast": f_ballast if d.ballast is None else d.ballast,
             "rail": rail,
             "end": rail if d.end is None else d.end,
@@ -590,11 +605,12 @@ class DiscreteTrack:
 
         Examples
         --------
+        Viscous damping leaves the statics alone (the hysteretic track keeps its loss at f -> 0):
+
         >>> t = DiscreteTrack(n_bays=21, end_bays=4)
-        >>> a_v = t.viscous_receptance(550.0, position=0.0)
-        >>> a_h = t.vertical_receptance(550.0, position=0.0)
-        >>> bool(abs(abs(a_v) / abs(a_h) - 1.0) < 0.1)  # equal dissipation at the pad reference
-        True
+        >>> a = t.viscous_receptance(1e-4, position=0.5)
+        >>> round(float(abs(a)) / t.static_receptance(position=0.5), 6)
+        1.0
         """
         arr = _frequencies(f)
         x = _positions(position)
@@ -621,7 +637,8 @@ class DiscreteTrack:
         """Causal complex modes of the viscous track with |lam| <= 2 pi fmax (StateSpaceModes).
 
         Solves ``(lam^2 M + lam C + K_r) phi = 0`` (:func:`wheelrail.statespace.quadratic_modes`:
-        dense first-order eigenproblem up to ``statespace.DENSE_MAX_DOF`` DOFs, shift-invert
+        the dense first-order eigenproblem up to ``statespace.DENSE_MAX_DOF`` DOFs, all 2n
+        eigenvalues once per damping model and ``fmax`` a selection of them; shift-invert
         ARPACK above), normalises ``phi^T (2 lam M + C) phi = 1`` and keeps one of each conjugate
         pair (weight 2) and the real, overdamped ones (weight +-1), with the static flexibility
         of the modes left out tabulated per element (``residual_blocks``).  Cached per ``fmax``.
@@ -646,15 +663,32 @@ class DiscreteTrack:
         (True, True)
         """
         fmax = _positive("fmax", fmax)
-        key = ("state_space", fmax, method, self.damping)
-        if key in self._cache:
-            return self._cache[key]
+        if method not in ("auto", "dense", "arnoldi"):
+            raise validation.error("method", f"must be one of auto, dense, arnoldi; got {method!r}")
         k_r, _ = self.stiffness_matrices()
         c = self.damping_matrix()
         mesh = self._mesh()
-        lam, shapes, weight = quadratic_modes(
-            mesh["m"], c, k_r, omega_max=2.0 * np.pi * fmax, method=method
-        )
+        n_dof = k_r.shape[0]
+        if method == "auto":
+            method = "dense" if n_dof <= DENSE_MAX_DOF else "arnoldi"
+        key = ("state_space", fmax, method, self.damping)
+        if key in self._cache:
+            return self._cache[key]
+        w_max = 2.0 * np.pi * fmax
+        if method == "dense":
+            # all 2n eigenvalues once per damping model, then any fmax is a selection
+            all_key = ("quadratic_all", self.damping)
+            if all_key not in self._cache:
+                self._cache[all_key] = quadratic_modes(
+                    mesh["m"], c, k_r, omega_max=1e300, method="dense"
+                )
+            lam, shapes, weight = self._cache[all_key]
+            sel = np.abs(lam) <= w_max
+            lam, shapes, weight = lam[sel], shapes[:, sel], weight[sel]
+        else:
+            lam, shapes, weight = quadratic_modes(
+                mesh["m"], c, k_r, omega_max=w_max, method="arnoldi"
+            )
         if lam.size == 0:
             raise validation.error("fmax", f"no mode of the track lies below it, got {fmax!r}")
         n_nodes = mesh["node_x"].size
@@ -896,12 +930,16 @@ class TrackModes:
 
 
 def pinned_pinned_frequency(
-    params: TrackParameters | None = None, *, spacing: float = 0.6, beam: str = "timoshenko"
+    params: TrackParameters | None = None,
+    *,
+    spacing: float = 0.6,
+    beam: str = "timoshenko",
+    order: int = 1,
 ) -> float:
-    """First natural frequency of one bay as a simply supported beam, Hz.
+    """Natural frequency of one bay as a simply supported beam, Hz (``order`` half-waves).
 
     Euler-Bernoulli: ``(pi/L)^2 sqrt(EI / (rho A)) / (2 pi)``.  Timoshenko: the lower root of
-    ``(kGA k^2 - rho A w^2)(EI k^2 + kGA - rho I w^2) = (kGA k)^2`` with ``k = pi / L`` (the
+    ``(kGA k^2 - rho A w^2)(EI k^2 + kGA - rho I w^2) = (kGA k)^2`` with ``k = order pi / L`` (the
     simply supported Timoshenko beam, e.g. Han, Benaroya & Wei, J. Sound Vib. 225, 1999).  On
     point supports that do not resist rotation this is the upper edge of the rail's first
     propagation band, whose mode has nodes at every sleeper (the pinned-pinned resonance).
@@ -910,10 +948,12 @@ def pinned_pinned_frequency(
     --------
     >>> round(pinned_pinned_frequency()), round(pinned_pinned_frequency(beam="euler-bernoulli"))
     (1060, 1427)
+    >>> round(pinned_pinned_frequency(order=2)), round(pinned_pinned_frequency(order=3))
+    (2816, 4578)
     """
     p = TrackParameters() if params is None else params
     L = _positive("spacing", spacing)
-    k = math.pi / L
+    k = _integer("order", order, 1) * math.pi / L
     EI, rhoA = p.E * p.I, p.rho * p.A
     if beam == "euler-bernoulli":
         return k * k * math.sqrt(EI / rhoA) / (2.0 * math.pi)
@@ -984,6 +1024,78 @@ def plot_discrete_receptance(
         f"vertical receptance: {t.n_bays} bays at L = {t.spacing:g} m, Table 1 per support"
     )
     mag.legend(loc="lower left", fontsize=8)
+    ph.set_ylabel("phase, degrees")
+    ph.set_xlabel("frequency, Hz")
+    ph.set_ylim(-180.0, 0.0)
+    return fig
+
+
+def plot_viscous_receptance(
+    f: Any = None, track: DiscreteTrack | None = None, *, positions: Any = (0.0, 0.5)
+) -> Any:
+    """The causal (viscous) receptance of a discrete track against the hysteretic one.
+
+    Needs matplotlib (the ``plot`` extra).  Magnitude, the dB difference viscous - hysteretic
+    and phase at ``positions`` (fractions of the bay), 50 Hz - 5 kHz by default, with the
+    reference frequencies of :meth:`DiscreteTrack.reference_frequencies` marked.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+
+    Examples
+    --------
+    >>> fig = plot_viscous_receptance([100.0, 1060.0], DiscreteTrack(n_bays=9, end_bays=3))
+    >>> [len(ax.lines) >= 2 for ax in fig.axes]  # two positions on each axis
+    [True, True, True]
+    """
+    try:
+        from matplotlib.figure import Figure
+    except ImportError as exc:  # pragma: no cover - depends on the environment
+        raise ImportError(
+            "plot_viscous_receptance needs matplotlib: pip install 'wheelrail[plot]'"
+        ) from exc
+    freq = np.geomspace(50.0, 5000.0, 600) if f is None else _frequencies(f).ravel()
+    t = DiscreteTrack() if track is None else track
+    fig = Figure(figsize=(9, 8), layout="constrained")
+    mag, diff, ph = fig.subplots(3, 1, sharex=True, height_ratios=(3, 1.5, 2))
+    for k, x in enumerate(positions):
+        colour = f"C{k}"
+        label = {0.0: "above a sleeper", 0.5: "mid-span"}.get(float(x), f"x = {x:g} L")
+        h = t.vertical_receptance(freq, position=x)
+        v = t.viscous_receptance(freq, position=x)
+        mag.semilogx(
+            freq, 20 * np.log10(np.abs(h)), "-", color=colour, lw=1.6, label=f"hysteretic, {label}"
+        )
+        mag.semilogx(
+            freq, 20 * np.log10(np.abs(v)), "--", color=colour, lw=1.2, label=f"viscous, {label}"
+        )
+        diff.semilogx(freq, 20 * np.log10(np.abs(v) / np.abs(h)), "-", color=colour, lw=1.0)
+        ph.semilogx(freq, np.degrees(np.angle(h)), "-", color=colour, lw=1.6)
+        ph.semilogx(freq, np.degrees(np.angle(v)), "--", color=colour, lw=1.2)
+    refs = t.reference_frequencies()
+    for ax in (mag, diff, ph):
+        for name in ("ballast", "pad", "rail"):
+            if freq.min() <= refs[name] <= freq.max():
+                ax.axvline(refs[name], color="0.6", ls=":", lw=1.0)
+        ax.grid(True, which="both", alpha=0.3)
+    for name in ("ballast", "pad", "rail"):
+        if freq.min() <= refs[name] <= freq.max():
+            mag.annotate(
+                f"{name} reference {refs[name]:.0f} Hz",
+                (refs[name], mag.get_ylim()[1]),
+                ha="right",
+                va="top",
+                fontsize=8,
+                rotation=90,
+            )
+    mag.set_ylabel("receptance, dB re 1 m/N")
+    mag.set_title(
+        f"causal (viscous) vs hysteretic damping: {t.n_bays} bays at L = {t.spacing:g} m, "
+        f"{t.elements_per_bay} elements per bay"
+    )
+    mag.legend(loc="lower left", fontsize=8, ncol=2)
+    diff.set_ylabel("viscous - hysteretic, dB")
     ph.set_ylabel("phase, degrees")
     ph.set_xlabel("frequency, Hz")
     ph.set_ylim(-180.0, 0.0)

@@ -20,8 +20,10 @@ import numpy as np
 import scipy.linalg
 
 from . import validation
+from .discrete import DiscreteTrack
 from .paper import SPEED
 from .parameters import Contact, Wheel, wheel_receptances
+from .receptance import lateral_receptances
 from .track import TrackModel
 
 __all__ = [
@@ -192,7 +194,7 @@ class _Linearisation(NamedTuple):
     delta: float
     speed: float
     lateral: bool
-    track: TrackModel
+    track: TrackModel | DiscreteTrack
     wheel: Wheel
     contact: Contact
     k_h: float  # Hertz stiffness at W
@@ -204,18 +206,21 @@ class _Linearisation(NamedTuple):
 
 def _linearisation(load, offset, speed, lateral, track, wheel, contact) -> _Linearisation:
     # The kernel's rules and units checks (wheelrail.validation), so that the linear model and
-    # simulate() accept and refuse the same parameter sets.
-    load, delta, speed, lateral, track, wheel, contact = validation.model(
+    # simulate() accept and refuse the same parameter sets.  A DiscreteTrack is checked by its
+    # own constructor; the other parameters by the same rules.
+    discrete = isinstance(track, DiscreteTrack)
+    load, delta, speed, lateral, checked, wheel, contact = validation.model(
         load,
         offset,
         speed,
         lateral,
-        track,
+        None if discrete else track,
         wheel,
         contact,
         default_track=TrackModel.paper,
         track_type=TrackModel,
     )
+    track = track if discrete else checked
     k_h = _hertz(load, contact)
     return _Linearisation(
         load=load,
@@ -233,6 +238,31 @@ def _linearisation(load, offset, speed, lateral, track, wheel, contact) -> _Line
     )
 
 
+def _track_receptances(track, position, fr: np.ndarray) -> tuple[np.ndarray, ...]:
+    """H_v, H_ll, H_lt, H_tt at the frequencies ``fr`` (1-D) for either kind of track."""
+    if not isinstance(track, DiscreteTrack):
+        if position is not None:
+            raise validation.error(
+                "position",
+                f"applies to a DiscreteTrack only (a TrackModel is the same everywhere), "
+                f"got {position!r}",
+            )
+        return (
+            track.vertical.freqresp(fr),
+            track.lateral.freqresp(fr),
+            track.cross.freqresp(fr),
+            track.torsional.freqresp(fr),
+        )
+    x = 0.0 if position is None else position
+    if fr.size == 0:
+        track.position(x)  # checked all the same
+        empty = np.zeros(0, dtype=complex)
+        return empty, empty, empty, empty
+    h_v = track.vertical_receptance(fr, position=x)
+    lat = lateral_receptances(fr, track.params)
+    return h_v, lat.alpha_ll, lat.alpha_lt, lat.alpha_tt
+
+
 # Unknowns of the per-frequency system (L12), forces divided by k_H so that every unknown is a
 # length (m per m of roughness) and every matrix entry is dimensionless and O(1) in the audio range.
 _FV, _FL, _FLW, _XW, _YW, _YM, _XR, _YR = range(8)
@@ -245,7 +275,8 @@ def transfer_functions(
     offset: float = 0.010,
     speed: float = SPEED,
     lateral: bool = True,
-    track: TrackModel | None = None,
+    track: TrackModel | DiscreteTrack | None = None,
+    position: float | None = None,
     wheel: Wheel | None = None,
     contact: Contact | None = None,
 ) -> LinearResponse:
@@ -267,8 +298,19 @@ def transfer_functions(
     lateral : bool, default True
         Include the lateral interaction eq. (8).  ``False`` sets f_l = f'_l = 0 (the paper's
         Figure 12 case); the offset still couples f_v into the rail torsion.
-    track : TrackModel, optional
-        H_v, H_ll, H_lt = H_tl, H_tt; :meth:`TrackModel.paper` (Table 2) by default.
+    track : TrackModel or DiscreteTrack, optional
+        H_v, H_ll, H_lt = H_tl, H_tt; :meth:`TrackModel.paper` (Table 2) by default.  A
+        :class:`wheelrail.DiscreteTrack` (rail on discrete sleepers) gives H_v at ``position``
+        in its bay, exactly (its hysteretic receptance by direct solve,
+        :meth:`~wheelrail.DiscreteTrack.vertical_receptance`), and H_ll, H_lt, H_tt from the
+        continuous multiple-beam model with the same :class:`~wheelrail.TrackParameters`
+        (:func:`wheelrail.lateral_receptances`): the lateral and torsional supports are not
+        discrete in this model (``docs/discrete.md``).  The contact is fixed at ``position``:
+        the response of a wheel standing there, not the moving wheel's parametric excitation.
+    position : float, optional
+        For a ``DiscreteTrack``: fraction of the bay from a sleeper, in [0, 1] (0 above a
+        sleeper, the default; 0.5 mid-span).  Refused with a ``TrackModel``, which is the same
+        everywhere.
     wheel : Wheel, optional
         M_wx, M_wy and optionally the wheel's modes; the paper's rigid wheel by default.  A wheel
         with modes enters through its 2 x 2 receptance at the contact,
@@ -321,6 +363,15 @@ def transfer_functions(
     (2,)
     >>> bool(np.all(np.abs(tf.lateral_force) < np.abs(tf.vertical_force)))
     True
+
+    On a rail on discrete sleepers, the wheel standing at mid-span:
+
+    >>> from wheelrail import DiscreteTrack
+    >>> t = DiscreteTrack(n_bays=21, end_bays=4, elements_per_bay=8)
+    >>> tf_mid = transfer_functions([1060.0], track=t, position=0.5)
+    >>> tf_sleeper = transfer_functions([1060.0], track=t, position=0.0)
+    >>> bool(abs(tf_mid.rail_vertical[0]) > abs(tf_sleeper.rail_vertical[0]))  # pinned-pinned
+    True
     """
     freq = _frequencies(f)
     p = _linearisation(load, offset, speed, lateral, track, wheel, contact)
@@ -331,10 +382,7 @@ def transfer_functions(
     shape = freq.shape
     fr = freq.reshape(-1)
     s = 2j * np.pi * fr
-    h_v = track.vertical.freqresp(fr)
-    h_ll = track.lateral.freqresp(fr)
-    h_lt = track.cross.freqresp(fr)
-    h_tt = track.torsional.freqresp(fr)
+    h_v, h_ll, h_lt, h_tt = _track_receptances(track, position, fr)
 
     # Contact-point receptances (L7).
     g_vv = h_v + delta**2 * h_tt
@@ -549,6 +597,13 @@ def state_space(
     >>> bool(model.poles[1].real < 0.0)
     True
     """
+    if isinstance(track, DiscreteTrack):
+        raise validation.error(
+            "track",
+            "state_space needs a TrackModel (rational transfer functions); a DiscreteTrack's "
+            "receptance is not rational: use transfer_functions(track=..., position=...), "
+            "got a DiscreteTrack",
+        )
     p = _linearisation(load, offset, speed, lateral, track, wheel, contact)
     delta, lateral, track, wheel = p.delta, p.lateral, p.track, p.wheel
     k_h, k_t, c_d, h, m = p.k_h, p.k_t, p.c, p.h, p.m

@@ -52,8 +52,11 @@ __all__ = ["StateSpaceModes", "quadratic_modes"]
 _REAL_TOL = 1e-10
 
 #: Above this many DOFs the eigenvalues are found by shift-invert Arnoldi (ARPACK) rather than
-#: the dense 2n x 2n eigensolver (measured on the Table 1 track, ``docs/discrete.md``).
-DENSE_MAX_DOF = 400
+#: the dense 2n x 2n eigensolver.  Dense is faster at every size measured on the Table 1 track
+#: (0.35 s at 376 DOFs, 28 s at 1052, 92 s at 1396, against 1.6, 55 and 289 s for ARPACK
+#: asked for the modes below 15 kHz) and finds every clustered real eigenvalue, which ARPACK
+#: may miss; the bound keeps its 2n x 2n complex eigenvectors below ~0.5 GB.
+DENSE_MAX_DOF = 2500
 
 
 def _dense(m: Any, c: Any, k: Any) -> tuple[np.ndarray, np.ndarray]:
@@ -130,7 +133,7 @@ def quadratic_modes(
     method : {"auto", "dense", "arnoldi"}
         ``"dense"``: all 2n eigenvalues of the first-order matrix (LAPACK ``?geev``);
         ``"arnoldi"``: shift-invert ARPACK about 0; ``"auto"``: dense up to
-        :data:`DENSE_MAX_DOF` DOFs.
+        :data:`DENSE_MAX_DOF` DOFs.  ``omega_max`` may be huge (1e300) to keep every mode.
 
     Returns
     -------
@@ -153,6 +156,8 @@ def quadratic_modes(
     (array([-0.1+1.997498j]), array([2.]))
     """
     omega_max = validation.positive("omega_max", omega_max)
+    if method == "arnoldi" and not omega_max < 1e100:
+        raise validation.error("omega_max", f"must be below 1e100 for arnoldi, got {omega_max!r}")
     if method not in ("auto", "dense", "arnoldi"):
         raise validation.error("method", f"must be one of auto, dense, arnoldi; got {method!r}")
     m = scipy.sparse.csc_matrix(m)

@@ -343,3 +343,18 @@ def test_viscous_is_close_to_hysteretic_and_the_tuned_references_help(small):
     physical = rms(small.replace(damping=ViscousDamping(pad=549.6, rail=1060.3)))
     assert tuned < 1.4
     assert tuned < physical
+
+
+def test_default_fmax_for_the_moving_wheel(small, small_modes):
+    # the default fmax (7 kHz) with the residual, on the 21-bay test track (the 41-bay
+    # for_moving_wheel track measures 0.57 dB max over 200 frequencies, docs/discrete.md; this
+    # one 0.35 dB on 80); |lam| dt at dt = 2 us is far inside the RK4 stability bound (2.8)
+    ss = small.state_space_modes()
+    assert ss.omega_max == 2 * np.pi * wr.discrete.DEFAULT_STATE_SPACE_FMAX
+    assert ss.n_modes < small_modes.n_modes
+    assert ss.max_abs_lam * 2e-6 < 0.09
+    for x in (0.0, 0.5):
+        direct = small.viscous_receptance(F, position=x)
+        assert db(ss.receptance(F, position=x), direct).max() < 1.0
+    t = DiscreteTrack.for_moving_wheel(spacing=0.65)
+    assert (t.n_bays, t.elements_per_bay, t.spacing) == (41, 12, 0.65)

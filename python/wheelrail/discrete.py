@@ -49,6 +49,9 @@ from .timoshenko import _element_mass, _element_stiffness, _shape
 __all__ = [
     "DEFAULT_N_BAYS",
     "DEFAULT_ELEMENTS_PER_BAY",
+    "DEFAULT_STATE_SPACE_FMAX",
+    "MOVING_WHEEL_ELEMENTS_PER_BAY",
+    "MOVING_WHEEL_N_BAYS",
     "DiscreteTrack",
     "StateSpaceModes",
     "TrackModes",
@@ -69,9 +72,20 @@ DEFAULT_N_BAYS = 81
 #: convergence"; the element converges at second order in Table 1's shear-flexible rail).
 DEFAULT_ELEMENTS_PER_BAY = 16
 
-#: Default ``fmax`` of :meth:`DiscreteTrack.state_space_modes`, Hz (``docs/discrete.md``,
-#: "Time-domain damping and state-space modes").
-DEFAULT_STATE_SPACE_FMAX = 15e3
+#: Default ``fmax`` of :meth:`DiscreteTrack.state_space_modes`, Hz: with the static residual,
+#: the modes with ``|lam| <= 2 pi 7 kHz`` of :meth:`DiscreteTrack.for_moving_wheel` (263
+#: complex modes) are within 0.57 dB max / 0.06 dB rms of the direct viscous solve over
+#: 50 Hz - 5 kHz, above a sleeper and at mid-span, in the central bay and 4 bays either side
+#: (``docs/discrete.md``, "Time-domain damping and state-space modes").
+DEFAULT_STATE_SPACE_FMAX = 7e3
+
+#: The moving wheel's track (:meth:`DiscreteTrack.for_moving_wheel`): bays and elements per
+#: bay.  41 bays with the default 10-bay graded end zones keep 21 bays between the zones, so
+#: the paper's run (0.11 s at 140 km/h, 4.3 m, 7.1 bays) stays 7 bays from them; 12 elements
+#: per bay cost no more modes below 7 kHz than 8 (263 against 255) and halve the element
+#: error at the third pinned-pinned order.
+MOVING_WHEEL_N_BAYS = 41
+MOVING_WHEEL_ELEMENTS_PER_BAY = 12
 
 #: Bays at each end of the rail over which the rail's loss factor is raised (graded, so that
 #: the end zones absorb the bending waves rather than reflect them; ``docs/discrete.md``).
@@ -331,6 +345,36 @@ class DiscreteTrack:
         object.__setattr__(self, "_pad", pad)
         object.__setattr__(self, "_ballast", ballast)
         object.__setattr__(self, "_cache", {})
+
+    @classmethod
+    def for_moving_wheel(
+        cls, params: TrackParameters | None = None, **changes: Any
+    ) -> DiscreteTrack:
+        """The track for the moving wheel's modal time integration: as few modes as will do.
+
+        :data:`MOVING_WHEEL_N_BAYS` (41) bays, :data:`MOVING_WHEEL_ELEMENTS_PER_BAY` (12)
+        elements per bay, the default graded end zones (10 bays, +0.3) and viscous references;
+        with :meth:`state_space_modes` at its default ``fmax`` (7 kHz) and the static residual
+        this is 263 complex modes, ``max |lam| dt = 0.088`` at dt = 2 us, within 0.57 dB of the
+        track's direct viscous solve and 2.3 dB max / 0.28 dB rms of the default 81-bay,
+        16-element track over 50 Hz - 5 kHz (the maximum at the pinned-pinned resonance,
+        whose sharp peak depends on the track length; ``docs/discrete.md``).  ``changes``
+        override any field.
+
+        Examples
+        --------
+        >>> t = DiscreteTrack.for_moving_wheel()
+        >>> t.n_bays, t.elements_per_bay, t.end_bays
+        (41, 12, 10)
+        """
+        fields: dict[str, Any] = {
+            "n_bays": MOVING_WHEEL_N_BAYS,
+            "elements_per_bay": MOVING_WHEEL_ELEMENTS_PER_BAY,
+        }
+        fields.update(changes)
+        if params is not None:
+            fields["params"] = params
+        return cls(**fields)
 
     def replace(self, **changes: Any) -> DiscreteTrack:
         """Return a copy with the given fields changed (validated like the constructor)."""

@@ -189,8 +189,8 @@ class ViscousDamping:
       so the end zones absorb the short waves (which the supports damp least) more than the
       hysteretic zone does and the long ones less; the track-length convergence holds
       (``docs/discrete.md``).  It also puts the slow real eigenvalues of the overdamped
-      end-zone element modes, which accumulate at ``-omega_ref / eta_end`` (9.1 kHz for the
-      default zone), above the ``fmax`` a moving wheel needs.
+      end-zone element modes, which accumulate at ``-omega_ref / (eta_r + eta_end)``
+      (9.1 kHz for the default zone), above the ``fmax`` a moving wheel needs.
 
     With these defaults the viscous receptance of the default track is within 1.0-1.1 dB rms
     (4.3 dB max) of the hysteretic one over 50 Hz - 5 kHz, against 1.2 dB rms (5.6 dB max)

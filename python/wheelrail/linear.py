@@ -605,13 +605,15 @@ def state_space(
             "got a DiscreteTrack",
         )
     p = _linearisation(load, offset, speed, lateral, track, wheel, contact)
-    delta, lateral, track, wheel = p.delta, p.lateral, p.track, p.wheel
+    delta, lateral, wheel = p.delta, p.lateral, p.wheel
+    model = p.track
+    assert isinstance(model, TrackModel)  # a DiscreteTrack was refused above
     k_h, k_t, c_d, h, m = p.k_h, p.k_t, p.c, p.h, p.m
 
     w0 = 2.0 * np.pi * 1000.0
     blocks = [
         _companion(tf, w0)
-        for tf in (track.vertical, track.lateral, track.cross, track.cross, track.torsional)
+        for tf in (model.vertical, model.lateral, model.cross, model.cross, model.torsional)
     ]
     starts = np.cumsum([0] + [blk[0].shape[0] for blk in blocks])
     n_track = int(starts[-1])

@@ -16,7 +16,12 @@ finite elements on discrete pad - sleeper mass - ballast supports.
 * :meth:`DiscreteTrack.modes` -> :class:`TrackModes` -- undamped modes with modal loss factors,
   mass-normalised, with the rail-displacement shapes evaluated at any running position by the
   element shape functions: the data a moving-contact (modal superposition) time integration
-  consumes.
+  consumes (hysteretic damping, frequency domain).
+* :meth:`DiscreteTrack.damping_matrix`, :meth:`DiscreteTrack.viscous_receptance` and
+  :meth:`DiscreteTrack.state_space_modes` -> :class:`~wheelrail.statespace.StateSpaceModes`
+  -- the causal (viscous) counterpart of the hysteretic damping, with reference frequencies
+  :class:`ViscousDamping`, and its complex modes for a time integration with a moving contact;
+  :meth:`DiscreteTrack.for_moving_wheel` -- the shorter track that needs fewest modes.
 
 The lateral/torsional rail on discrete supports is not built yet (``docs/discrete.md``).
 

@@ -194,7 +194,7 @@ def quadratic_modes(
     return lam, out, weight
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class StateSpaceModes:
     """Causal (viscous) modes of a discrete track for the moving contact, (Q1)-(Q3).
 
@@ -249,6 +249,21 @@ class StateSpaceModes:
         ``static_residual(s) = N(xi)^T R_e N(xi)`` (m/N) at any ``s``.
     omega_max : float
         Largest ``|lam|`` kept, rad/s (``2 pi fmax``).
+    shapes : numpy.ndarray
+        The normalised modes on every DOF, complex128 ``(n_dof, m)``, DOFs as in
+        :meth:`wheelrail.discrete.DiscreteTrack.stiffness_matrices` (rail ``(w, theta)`` per
+        node, then one per sleeper); ``rail_shapes`` is its first ``2 n_nodes`` rows.
+
+    Examples
+    --------
+    >>> from wheelrail.discrete import DiscreteTrack
+    >>> ss = DiscreteTrack(n_bays=9, elements_per_bay=4, end_bays=3).state_space_modes()
+    >>> ss.lam.dtype, ss.rail_shapes.shape == (ss.node_x.size, 2, ss.n_modes)
+    (dtype('complex128'), True)
+    >>> s = float(ss.track.position(0.5))  # mid-span of the central bay, m along the rail
+    >>> exact = ss.track.static_receptance(position=0.5)
+    >>> bool(abs(ss.modal_static(s) + ss.static_residual(s) - exact) < 1e-9 * exact)
+    True
     """
 
     track: Any
@@ -261,6 +276,12 @@ class StateSpaceModes:
     residual_blocks: np.ndarray
     omega_max: float
     shapes: np.ndarray = field(repr=False)
+
+    def __repr__(self) -> str:
+        return (
+            f"StateSpaceModes(n_modes={self.n_modes}, n_real={int(np.sum(self.weight != 2.0))}, "
+            f"fmax={self.omega_max / (2.0 * np.pi)!r} Hz, n_nodes={self.node_x.size})"
+        )
 
     @property
     def n_modes(self) -> int:

@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 import scipy.linalg
 import scipy.signal
+import scipy.sparse.linalg
 
 import wheelrail as wr
 from wheelrail.discrete import DiscreteTrack, ViscousDamping, support_resonances
@@ -206,12 +207,22 @@ def test_all_modes_are_the_exact_receptance():
     inner = (ss.node_x > t.sleeper_positions[1]) & (ss.node_x < t.sleeper_positions[-2])
     r = ss.static_residual(ss.node_x[inner])
     assert np.max(np.abs(r)) < 1e-7 * t.static_receptance()
-    for x in (0.0, 0.3, 0.5):
+    for x in (0.0, 0.25, 0.5):  # nodes
         np.testing.assert_allclose(
             ss.receptance(F, position=x, residual=False),
             t.viscous_receptance(F, position=x),
             rtol=1e-7,  # the 2n-eig of a matrix with a 1e6 spread of |lam|
         )
+    # between nodes the direct solve adds the loaded element's own flexibility g (1 % here)
+    # with its viscous loss, g / (1 + i w beta_e); the modal model carries it, real, in the
+    # static residual: they differ by exactly |g - g / (1 + i w beta)| (2 % of g at 5 kHz)
+    s = float(t.position(0.3))
+    g = float(ss.interior_flexibility(s))
+    assert g > 0.005 * t.static_receptance(position=0.3)
+    wb = 2 * np.pi * F * t._element_beta(t._interior(s)[1])
+    direct = t.viscous_receptance(F, position=0.3)
+    bound = g * wb / np.abs(1 + 1j * wb) * (1 + 1e-6) + 1e-7 * np.abs(direct)
+    assert np.all(np.abs(ss.receptance(F, position=0.3, residual=True) - direct) <= bound)
 
 
 def test_static_residual_makes_the_static_receptance_exact(small, small_modes):
@@ -358,3 +369,61 @@ def test_default_fmax_for_the_moving_wheel(small, small_modes):
         assert db(ss.receptance(F, position=x), direct).max() < 1.0
     t = DiscreteTrack.for_moving_wheel(spacing=0.65)
     assert (t.n_bays, t.elements_per_bay, t.spacing) == (41, 12, 0.65)
+
+
+def test_a_slowly_moving_load_sees_the_static_deflection_across_the_bay(small):
+    # (Q3) with the contact moving: a constant 100 kN load moved at 1 m/s over one bay (the
+    # sleeper-passing frequency 1.7 Hz, far below every mode) from the static modal state,
+    # stepped exactly for a piecewise-constant load (z <- e^{lam dt} z + (e^{lam dt} - 1)/lam
+    # phi(s) F).  The rail deflection under the load, modes plus static residual, must follow
+    # the static deflection of the direct static solve at each position (quasi-static; the
+    # lag is ~V phi' / lam^2: measured 5.5e-5 relative, bound 1e-3), so its ripple is the
+    # static stiffness variation across the bay (3.907 % against 3.899 %, bound 2 %).  Without
+    # the loaded element's own flexibility in the residual the deflection dipped 0.3 % below
+    # its sleeper value within the first element (the ripple was 4.2 %)
+    ss = small.state_space_modes()
+    load, speed, dt = 100e3, 1.0, 2e-4
+    s0 = float(small.position(0.0))
+    length = small.spacing
+    n_steps = int(round(length / speed / dt))
+    exp = np.exp(ss.lam * dt)
+    gain = (exp - 1.0) / ss.lam
+    z = -ss.shape_at(s0) * load / ss.lam  # static: 0 = lam z + phi F
+    u = np.empty(n_steps + 1)
+    s_all = s0 + speed * dt * np.arange(n_steps + 1)
+    u[0] = np.sum(ss.weight * np.real(ss.shape_at(s0) * z)) + ss.static_residual(s0) * load
+    for i in range(n_steps):
+        phi_mid = ss.shape_at(0.5 * (s_all[i] + s_all[i + 1]))
+        z = exp * z + gain * phi_mid * load
+        s = s_all[i + 1]
+        u[i + 1] = np.sum(ss.weight * np.real(ss.shape_at(s) * z)) + ss.static_residual(s) * load
+    x = (s_all[::25] - s0) / length
+    static = load * np.array([small.static_receptance(position=min(v, 1.0)) for v in x])
+    np.testing.assert_allclose(u[::25], static, rtol=1e-3)
+    ripple = u.max() / u.min() - 1.0
+    expected = small.static_receptance(position=0.5) / small.static_receptance() - 1.0
+    np.testing.assert_allclose(ripple, expected, rtol=0.02)
+
+
+def test_the_static_deflection_is_exact_between_the_nodes():
+    # F&K's shape functions solve the static equations, so the nodal solution plus the loaded
+    # element's clamped flexibility is exact (Tong 1969): mid-element of an 8-element bay is a
+    # node of a 16-element bay, where the finite-element solution is exact, so the two agree
+    # to roundoff; the interpolated nodal solution alone is 0.85 % too stiff there
+    coarse = DiscreteTrack(n_bays=21, elements_per_bay=8, end_bays=4)
+    fine = DiscreteTrack(n_bays=21, elements_per_bay=16, end_bays=4)
+    for x in (1 / 16, 3 / 16, 7 / 16):
+        np.testing.assert_allclose(
+            coarse.static_receptance(position=x), fine.static_receptance(position=x), rtol=1e-9
+        )
+        dofs, n = coarse._load_vector(float(coarse.position(x)))
+        k, _ = coarse.stiffness_matrices()
+        rhs = np.zeros(k.shape[0])
+        rhs[dofs] = n
+        nodal = n @ scipy.sparse.linalg.spsolve(k.tocsc(), rhs)[dofs]
+        assert nodal < 0.995 * fine.static_receptance(position=x)
+    # the moving load's deflection therefore has no dip at the element-passing frequency:
+    # the static receptance is smooth through an element (second differences over a bay)
+    xs = np.linspace(0.0, 0.5, 41)
+    a = np.array([coarse.static_receptance(position=x) for x in xs])
+    assert np.all(np.diff(a[1:]) > 0.0)  # rises from the sleeper to mid-span without a dip

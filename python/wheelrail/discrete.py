@@ -49,7 +49,7 @@ import scipy.sparse.linalg
 from . import validation
 from .receptance import TrackParameters, _frequencies
 from .statespace import DENSE_MAX_DOF, StateSpaceModes, quadratic_modes
-from .timoshenko import _element_mass, _element_stiffness, _shape
+from .timoshenko import _element_mass, _element_stiffness, _point_flexibility, _shape
 
 __all__ = [
     "DEFAULT_N_BAYS",
@@ -534,13 +534,40 @@ class DiscreteTrack:
         nw, _ = _shape(np.array([xi]), le[e], mesh["phi"][e])
         return 2 * e + np.arange(4), nw[0]
 
+    def _interior(self, s: float) -> tuple[float, int]:
+        """The clamped element's own flexibility at ``s`` (m/N, real) and the element index.
+
+        Added to the nodal solution ``N^T u`` it makes the static deflection under a load
+        inside an element exact (``wheelrail.timoshenko._point_flexibility``); zero at nodes.
+        Its loss factor is the element's: divide by ``1 + i eta_e`` (hysteretic) or
+        ``1 + i omega beta_e`` (viscous).
+        """
+        mesh, p = self._mesh(), self.params
+        node_x, le = mesh["node_x"], mesh["le"]
+        e = int(np.clip(np.searchsorted(node_x, s, side="right") - 1, 0, le.size - 1))
+        xi = (s - node_x[e]) / le[e]
+        return _point_flexibility(xi, le[e], p.E * p.I, p.kappa * p.G * p.A), e
+
+    def _element_loss(self, e: int) -> float:
+        """Hysteretic loss factor of rail element ``e`` (``eta_r`` plus its end-zone part)."""
+        return float(self.params.eta_r + self._mesh()["eta_end"][e])
+
+    def _element_beta(self, e: int) -> float:
+        """Stiffness-proportional viscous coefficient of rail element ``e``, s."""
+        w = self.reference_frequencies()
+        eta_end = float(self._mesh()["eta_end"][e])
+        return self.params.eta_r / (2.0 * np.pi * w["rail"]) + eta_end / (2.0 * np.pi * w["end"])
+
     def vertical_receptance(self, f: Any, *, position: Any = 0.0) -> np.ndarray:
         """Vertical point receptance at ``position`` in the central bay, m/N.
 
         A direct solve ``(K_r + i K_i - omega^2 M) u = N(x)`` at each frequency (sparse LU,
-        ``scipy.sparse.linalg.splu``), and ``alpha = N(x)^T u``, with ``N(x)`` the element's
-        displacement shape functions at the load point: the load and the response are at the
-        same running position, anywhere in an element.
+        ``scipy.sparse.linalg.splu``), and ``alpha = N(x)^T u + g_e / (1 + i eta_e)``, with
+        ``N(x)`` the element's displacement shape functions at the load point and ``g_e`` the
+        loaded element's own flexibility clamped at its nodes
+        (``wheelrail.timoshenko._point_flexibility``, zero at nodes), which makes the static
+        deflection exact between nodes: the load and the response are at the same running
+        position, anywhere in an element.
 
         Parameters
         ----------
@@ -570,7 +597,10 @@ class DiscreteTrack:
             raise validation.error(
                 "position", f"must be a single number, got an array of shape {x.shape}"
             )
-        dofs, n = self._load_vector(float(self.position(x)))
+        s_x = float(self.position(x))
+        dofs, n = self._load_vector(s_x)
+        g, e = self._interior(s_x)
+        g_h = g / (1.0 + 1j * self._element_loss(e))
         k_r, k_i = self.stiffness_matrices()
         k = (k_r + 1j * k_i).tocsc()
         m = self._mesh()["m"]
@@ -580,7 +610,7 @@ class DiscreteTrack:
         for j, fj in enumerate(arr.ravel()):
             w2 = (2.0 * np.pi * fj) ** 2
             u = scipy.sparse.linalg.splu((k - w2 * m).tocsc()).solve(rhs)
-            out[j] = n @ u[dofs]
+            out[j] = n @ u[dofs] + g_h
         return out.reshape(arr.shape)
 
     def static_receptance(self, *, position: Any = 0.0, damped: bool = False) -> float | complex:
@@ -590,14 +620,18 @@ class DiscreteTrack:
         :meth:`vertical_receptance`); otherwise the real stiffness.
         """
         x = _positions(position)
-        dofs, n = self._load_vector(float(self.position(x)))
+        s_x = float(self.position(x))
+        dofs, n = self._load_vector(s_x)
+        g, e = self._interior(s_x)
         k_r, k_i = self.stiffness_matrices()
         k = (k_r + 1j * k_i) if damped else k_r
         rhs = np.zeros(k.shape[0], dtype=complex if damped else float)
         rhs[dofs] = n
         u = scipy.sparse.linalg.spsolve(k.tocsc(), rhs)
         value = n @ u[dofs]
-        return complex(value) if damped else float(value)
+        if damped:
+            return complex(value + g / (1.0 + 1j * self._element_loss(e)))
+        return float(value + g)
 
     # ---------------------------------------------------------------- causal damping
 
@@ -649,8 +683,9 @@ class DiscreteTrack:
         """Vertical point receptance of the viscous (causal) track at ``position``, m/N.
 
         A direct sparse solve ``(K_r + i omega C - omega^2 M) u = N(x)`` at each frequency,
-        ``alpha = N(x)^T u``, as :meth:`vertical_receptance` with ``C`` of
-        :meth:`damping_matrix` in place of the hysteretic ``K_i / omega``.
+        ``alpha = N(x)^T u + g_e / (1 + i omega beta_e)``, as :meth:`vertical_receptance` with
+        ``C`` of :meth:`damping_matrix` in place of the hysteretic ``K_i / omega`` (``beta_e``
+        the loaded element's stiffness-proportional coefficient).
 
         Examples
         --------
@@ -667,7 +702,10 @@ class DiscreteTrack:
             raise validation.error(
                 "position", f"must be a single number, got an array of shape {x.shape}"
             )
-        dofs, n = self._load_vector(float(self.position(x)))
+        s_x = float(self.position(x))
+        dofs, n = self._load_vector(s_x)
+        g, e = self._interior(s_x)
+        beta = self._element_beta(e)
         k_r, _ = self.stiffness_matrices()
         c = self.damping_matrix()
         m = self._mesh()["m"]
@@ -677,7 +715,7 @@ class DiscreteTrack:
         for j, fj in enumerate(arr.ravel()):
             w = 2.0 * np.pi * fj
             u = scipy.sparse.linalg.splu((k_r + 1j * w * c - w * w * m).tocsc()).solve(rhs)
-            out[j] = n @ u[dofs]
+            out[j] = n @ u[dofs] + g / (1.0 + 1j * w * beta)
         return out.reshape(arr.shape)
 
     def state_space_modes(
@@ -763,6 +801,8 @@ class DiscreteTrack:
             element_phi=mesh["phi"].copy(),
             residual_blocks=blocks - modal,
             omega_max=2.0 * np.pi * fmax,
+            bending_stiffness=self.params.E * self.params.I,
+            shear_stiffness=self.params.kappa * self.params.G * self.params.A,
             shapes=shapes,
         )
         self._cache[key] = result
@@ -927,16 +967,19 @@ class TrackModes:
 
     def _static(self, s: float, damped: bool) -> complex:
         dofs, n = self.track._load_vector(s)
+        g_real, e = self.track._interior(s)
+        g = g_real / (1.0 + 1j * self.track._element_loss(e)) if damped else complex(g_real)
         k_r, k_i = self.track.stiffness_matrices()
         k = (k_r + 1j * k_i) if damped else k_r
         rhs = np.zeros(k.shape[0], dtype=complex)
         rhs[dofs] = n
-        return complex(n @ scipy.sparse.linalg.spsolve(k.tocsc(), rhs)[dofs])
+        return complex(n @ scipy.sparse.linalg.spsolve(k.tocsc(), rhs)[dofs] + g)
 
     def residual_flexibility(self, s: float) -> complex:
         """Static flexibility of the modes not kept at rail coordinate ``s``, m/N (complex).
 
-        ``N^T K(0)^-1 N - phi(s)^T (diag(omega^2) + i D)^-1 phi(s)`` with the hysteretic
+        ``N^T K(0)^-1 N + g_e - phi(s)^T (diag(omega^2) + i D)^-1 phi(s)`` (``g_e`` the loaded
+        element's clamped flexibility, zero at nodes, with its loss) with the hysteretic
         ``K(0) = K_r + i K_i``: added to the truncated modal sum it makes the receptance exact
         at ``f -> 0`` (the static residual correction; e.g. Craig & Kurdila, *Fundamentals of
         Structural Dynamics*, 2006, section 14.3).

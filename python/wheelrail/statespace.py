@@ -42,7 +42,7 @@ import scipy.sparse.linalg
 
 from . import validation
 from .receptance import _frequencies
-from .timoshenko import _shape
+from .timoshenko import _point_flexibility, _shape
 
 __all__ = ["StateSpaceModes", "quadratic_modes"]
 
@@ -246,9 +246,12 @@ class StateSpaceModes:
         float64 ``(n_el, 4, 4)``: the static flexibility of the modes *not* kept, per element,
         ``R_e = (K_r^-1)_ee - sum_j weight_j Re(phi_ej phi_ej^T / (-lam_j))`` on the element's
         four DOFs (N/m and N/rad combined: m/N for the w-w entries), so that
-        ``static_residual(s) = N(xi)^T R_e N(xi)`` (m/N) at any ``s``.
+        ``static_residual(s) = N(xi)^T R_e N(xi) + interior_flexibility(s)`` (m/N) at any
+        ``s``.
     omega_max : float
         Largest ``|lam|`` kept, rad/s (``2 pi fmax``).
+    bending_stiffness, shear_stiffness : float
+        The rail's EI (N m^2) and kappa G A (N), for :meth:`interior_flexibility`.
     shapes : numpy.ndarray
         The normalised modes on every DOF, complex128 ``(n_dof, m)``, DOFs as in
         :meth:`wheelrail.discrete.DiscreteTrack.stiffness_matrices` (rail ``(w, theta)`` per
@@ -275,6 +278,8 @@ class StateSpaceModes:
     element_phi: np.ndarray
     residual_blocks: np.ndarray
     omega_max: float
+    bending_stiffness: float
+    shear_stiffness: float
     shapes: np.ndarray = field(repr=False)
 
     def __repr__(self) -> str:
@@ -325,15 +330,43 @@ class StateSpaceModes:
     def static_residual(self, s: Any) -> np.ndarray:
         """Static flexibility of the modes not kept at rail coordinates ``s``, m/N (real).
 
-        ``N^T K_r^-1 N - sum_j weight_j Re(phi_j(s)^2 / (-lam_j))``: the kept modes' static
-        receptance falls short of the exact one by this much; added in series with the modal
-        track (frequency-independent) it makes the modal receptance exact at ``f -> 0``
-        (static residual correction, Craig & Kurdila, *Fundamentals of Structural Dynamics*,
-        2006, section 14.3).  Viscous damping does not change statics, so it is real.
+        ``N^T K_r^-1 N + g_e(xi) - sum_j weight_j Re(phi_j(s)^2 / (-lam_j))``: the kept modes'
+        static receptance falls short of the exact one by this much; added in series with the
+        modal track (frequency-independent) it makes the modal receptance exact at
+        ``f -> 0`` (static residual correction, Craig & Kurdila, *Fundamentals of Structural
+        Dynamics*, 2006, section 14.3).  ``g_e`` is :meth:`interior_flexibility`, which makes
+        the static deflection exact between the nodes too.  Viscous damping does not change
+        statics, so it is real.  In the kernel: ``N(xi)^T residual_blocks[e] N(xi) + g_e(xi)``.
         """
-        e, _, n, shape = self._locate(s)
+        e, xi, n, shape = self._locate(s)
         out = np.einsum("ij,ijk,ik->i", n, self.residual_blocks[e], n)
+        out = out + self._interior(e, xi)
         return out.reshape(shape)
+
+    def _interior(self, e: np.ndarray, xi: np.ndarray) -> np.ndarray:
+        return np.array(
+            [
+                _point_flexibility(
+                    x, self.element_length[k], self.bending_stiffness, self.shear_stiffness
+                )
+                for k, x in zip(e, xi)
+            ]
+        )
+
+    def interior_flexibility(self, s: Any) -> np.ndarray:
+        """The loaded element's own static flexibility at ``s``, clamped at its nodes, m/N.
+
+        The element's shape functions solve the static Timoshenko equations, so the exact
+        static deflection under a point load inside element ``e`` is the nodal solution
+        interpolated by ``N(xi)`` plus this (Tong, AIAA J. 7, 1969); zero at the nodes.  With
+        ``a = xi l_e``, ``b = l_e - a`` and the element stiffness ``K(l)`` of
+        Friedman & Kosmatka (eq. 17), ``S = K(a)[2:, 2:] + K(b)[:2, :2]`` (the load node's
+        2 x 2 stiffness, DOFs (w, theta)) and ``g = S[1, 1] / det S``; for Table 1 at
+        mid-element ``~ l_e / (4 kappa G A)``, 0.55 % of the receptance with 12 elements per
+        bay.
+        """
+        e, xi, _, shape = self._locate(s)
+        return self._interior(e, xi).reshape(shape)
 
     def modal_static(self, s: Any) -> np.ndarray:
         """Static receptance of the kept modes alone, ``sum_j w_j Re(phi_j(s)^2 / (-lam_j))``."""

@@ -88,3 +88,35 @@ def _element_mass(le: float, rhoA: float, rhoI: float, phi: float) -> np.ndarray
     nw, nt = _shape(xi, le, phi)
     wq = 0.5 * le * wts
     return rhoA * (nw.T * wq) @ nw + rhoI * (nt.T * wq) @ nt
+
+
+def _point_flexibility(xi: float, le: float, EI: float, kGA: float) -> float:
+    """Deflection per unit load at ``xi`` of the element clamped at both nodes, m/N.
+
+    The element's shape functions are exact homogeneous static solutions, so the exact static
+    deflection of a beam of these elements under a point load inside element ``e`` is the
+    interpolated nodal solution (consistent load vector ``N(xi)``) plus the deflection of
+    element ``e`` alone, clamped at its nodes, under the same load (Tong, "Exact solution of
+    certain problems by finite-element method", AIAA J. 7, 1969): this function.  It is zero
+    at the nodes.  Computed exactly by splitting the element at the load into two elements of
+    lengths ``a = xi le`` and ``b = le - a`` (exact under nodal loads) clamped at the far ends:
+    the inverse of the load node's 2 x 2 stiffness, its (w, w) entry.  The shear part,
+    ``a b / (kGA le)``, dominates for Table 1's kappa = 0.4 rail; without it the receptance
+    between nodes is 0.55 % (12 elements per bay) to 0.85 % (8) too stiff at mid-element.
+
+    Examples
+    --------
+    The Euler-Bernoulli limit (kGA -> oo) is ``a^3 b^3 / (3 EI le^3)``; mid-element ``le^3 /
+    (192 EI)``:
+
+    >>> g = _point_flexibility(0.5, 2.0, 1.0, 1e12)
+    >>> round(g * 192 / 8, 6)
+    1.0
+    """
+    if xi <= 1e-12 or xi >= 1.0 - 1e-12:
+        return 0.0
+    a, b = xi * le, (1.0 - xi) * le
+    ka = _element_stiffness(a, EI, kGA)[2:, 2:]  # the load node is node 2 of the left part
+    kb = _element_stiffness(b, EI, kGA)[:2, :2]  # and node 1 of the right part
+    s = ka + kb
+    return float(s[1, 1] / (s[0, 0] * s[1, 1] - s[0, 1] * s[1, 0]))

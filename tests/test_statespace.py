@@ -213,16 +213,17 @@ def test_all_modes_are_the_exact_receptance():
             t.viscous_receptance(F, position=x),
             rtol=1e-7,  # the 2n-eig of a matrix with a 1e6 spread of |lam|
         )
-    # between nodes the direct solve adds the loaded element's own flexibility g (1 % here)
-    # with its viscous loss, g / (1 + i w beta_e); the modal model carries it, real, in the
-    # static residual: they differ by exactly |g - g / (1 + i w beta)| (2 % of g at 5 kHz)
+    # between nodes both add the loaded element's own clamped flexibility g (1 % here), the
+    # modal model in its static residual (which is then g alone: every mode is kept)
     s = float(t.position(0.3))
     g = float(ss.interior_flexibility(s))
     assert g > 0.005 * t.static_receptance(position=0.3)
-    wb = 2 * np.pi * F * t._element_beta(t._interior(s)[1])
-    direct = t.viscous_receptance(F, position=0.3)
-    bound = g * wb / np.abs(1 + 1j * wb) * (1 + 1e-6) + 1e-7 * np.abs(direct)
-    assert np.all(np.abs(ss.receptance(F, position=0.3, residual=True) - direct) <= bound)
+    np.testing.assert_allclose(ss.static_residual(s), g, rtol=1e-6)
+    np.testing.assert_allclose(
+        ss.receptance(F, position=0.3, residual=True),
+        t.viscous_receptance(F, position=0.3),
+        rtol=1e-7,
+    )
 
 
 def test_static_residual_makes_the_static_receptance_exact(small, small_modes):
@@ -427,3 +428,33 @@ def test_the_static_deflection_is_exact_between_the_nodes():
     xs = np.linspace(0.0, 0.5, 41)
     a = np.array([coarse.static_receptance(position=x) for x in xs])
     assert np.all(np.diff(a[1:]) > 0.0)  # rises from the sleeper to mid-span without a dip
+
+
+def test_the_mirror_split_gives_the_full_problem(small):
+    # a periodic track is symmetric about its centre: the dense eigenproblem splits into its
+    # symmetric and antisymmetric halves (a quarter of the work).  Same eigenvalues and the
+    # same receptance as the unsplit 2n problem, and a random track is not split
+    from wheelrail.statespace import _commutes
+
+    k, _ = small.stiffness_matrices()
+    m, c = small.mass_matrix(), small.damping_matrix()
+    full = quadratic_modes(m, c, k, omega_max=2 * np.pi * 8e3, method="dense")
+    split = quadratic_modes(
+        m, c, k, omega_max=2 * np.pi * 8e3, method="dense", reflection=small._reflection()
+    )
+    assert full[0].size == split[0].size
+
+    def clear(lam):
+        lam = lam[lam.imag > 1e-3 * np.abs(lam)]
+        return lam[np.argsort(lam.imag)]
+
+    np.testing.assert_allclose(clear(split[0]), clear(full[0]), rtol=1e-9)  # two eig solves
+    s = float(small.position(0.3))
+    dofs, n = small._load_vector(s)
+    iw = 2j * np.pi * F[:, None]
+    sums = [modal_sum(lam, n @ phi[dofs], w, iw) for lam, phi, w in (full, split)]
+    np.testing.assert_allclose(sums[1], sums[0], rtol=1e-8)
+    perm, sign = small._reflection()
+    assert all(_commutes(a, perm, sign) for a in (m, c, k))
+    rough = small.replace(pad_cv=0.1, seed=3)
+    assert rough._reflection() is None

@@ -534,6 +534,29 @@ class DiscreteTrack:
         nw, _ = _shape(np.array([xi]), le[e], mesh["phi"][e])
         return 2 * e + np.arange(4), nw[0]
 
+    def _reflection(self) -> tuple[np.ndarray, np.ndarray] | None:
+        """The mirror image about the rail's centre as a signed DOF permutation, or None.
+
+        Node ``i`` maps to node ``n_nodes - 1 - i`` with ``w -> w`` and ``theta -> -theta``
+        (the slope changes sign with ``x -> L - x``), sleeper ``s`` to ``n_s - 1 - s``.  Only a
+        track without random variation is symmetric; :func:`~wheelrail.statespace.quadratic_modes`
+        checks the matrices commute with it before using it.
+        """
+        if self.pad_cv or self.ballast_cv or self.spacing_cv:
+            return None
+        mesh = self._mesh()
+        n_nodes = mesh["node_x"].size
+        n_s = self.n_bays + 1
+        mirror = n_nodes - 1 - np.arange(n_nodes)
+        perm = np.concatenate(
+            [
+                np.stack([2 * mirror, 2 * mirror + 1], axis=1).ravel(),
+                2 * n_nodes + (n_s - 1 - np.arange(n_s)),
+            ]
+        )
+        sign = np.concatenate([np.tile([1.0, -1.0], n_nodes), np.ones(n_s)])
+        return perm, sign
+
     def _interior(self, s: float) -> tuple[float, int]:
         """The clamped element's own flexibility at ``s`` (m/N, real) and the element index.
 
@@ -551,12 +574,6 @@ class DiscreteTrack:
     def _element_loss(self, e: int) -> float:
         """Hysteretic loss factor of rail element ``e`` (``eta_r`` plus its end-zone part)."""
         return float(self.params.eta_r + self._mesh()["eta_end"][e])
-
-    def _element_beta(self, e: int) -> float:
-        """Stiffness-proportional viscous coefficient of rail element ``e``, s."""
-        w = self.reference_frequencies()
-        eta_end = float(self._mesh()["eta_end"][e])
-        return self.params.eta_r / (2.0 * np.pi * w["rail"]) + eta_end / (2.0 * np.pi * w["end"])
 
     def vertical_receptance(self, f: Any, *, position: Any = 0.0) -> np.ndarray:
         """Vertical point receptance at ``position`` in the central bay, m/N.
@@ -683,9 +700,11 @@ class DiscreteTrack:
         """Vertical point receptance of the viscous (causal) track at ``position``, m/N.
 
         A direct sparse solve ``(K_r + i omega C - omega^2 M) u = N(x)`` at each frequency,
-        ``alpha = N(x)^T u + g_e / (1 + i omega beta_e)``, as :meth:`vertical_receptance` with
-        ``C`` of :meth:`damping_matrix` in place of the hysteretic ``K_i / omega`` (``beta_e``
-        the loaded element's stiffness-proportional coefficient).
+        ``alpha = N(x)^T u + g_e``, as :meth:`vertical_receptance` with ``C`` of
+        :meth:`damping_matrix` in place of the hysteretic ``K_i / omega``.  The loaded
+        element's clamped flexibility ``g_e`` is taken undamped (its viscous loss
+        ``omega beta_e`` is below 2 % of it up to 5 kHz), as the state-space model carries it
+        in its real static residual, so that the modal receptance converges to this one.
 
         Examples
         --------
@@ -704,8 +723,7 @@ class DiscreteTrack:
             )
         s_x = float(self.position(x))
         dofs, n = self._load_vector(s_x)
-        g, e = self._interior(s_x)
-        beta = self._element_beta(e)
+        g, _ = self._interior(s_x)
         k_r, _ = self.stiffness_matrices()
         c = self.damping_matrix()
         m = self._mesh()["m"]
@@ -715,7 +733,7 @@ class DiscreteTrack:
         for j, fj in enumerate(arr.ravel()):
             w = 2.0 * np.pi * fj
             u = scipy.sparse.linalg.splu((k_r + 1j * w * c - w * w * m).tocsc()).solve(rhs)
-            out[j] = n @ u[dofs] + g / (1.0 + 1j * w * beta)
+            out[j] = n @ u[dofs] + g
         return out.reshape(arr.shape)
 
     def state_space_modes(
@@ -767,7 +785,12 @@ class DiscreteTrack:
             all_key = ("quadratic_all", self.damping)
             if all_key not in self._cache:
                 self._cache[all_key] = quadratic_modes(
-                    mesh["m"], c, k_r, omega_max=1e300, method="dense"
+                    mesh["m"],
+                    c,
+                    k_r,
+                    omega_max=1e300,
+                    method="dense",
+                    reflection=self._reflection(),
                 )
             lam, shapes, weight = self._cache[all_key]
             sel = np.abs(lam) <= w_max

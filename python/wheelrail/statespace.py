@@ -118,8 +118,51 @@ def _arnoldi(
         want = int(1.5 * want)
 
 
+def _reflection_bases(perm: np.ndarray, sign: np.ndarray) -> list[Any]:
+    """Orthonormal bases (sparse, ``(n, n_pm)``) of the +1 and -1 eigenspaces of ``P``.
+
+    ``(P x)[i] = sign[i] x[perm[i]]``, an involution (``perm[perm] = id``, ``sign[perm] =
+    sign``).  A pair ``i != j = perm[i]`` gives ``(e_i +- sign_i e_j) / sqrt 2``; a fixed point
+    ``i`` gives ``e_i`` in the space of its sign.
+    """
+    n = perm.size
+    bases = []
+    for parity in (1.0, -1.0):
+        rows, cols, vals = [], [], []
+        col = 0
+        for i in range(n):
+            j = int(perm[i])
+            if j == i:
+                if sign[i] == parity:
+                    rows.append(i)
+                    cols.append(col)
+                    vals.append(1.0)
+                    col += 1
+            elif i < j:
+                r = 1.0 / np.sqrt(2.0)
+                rows += [i, j]
+                cols += [col, col]
+                vals += [r, parity * sign[i] * r]
+                col += 1
+        bases.append(scipy.sparse.csc_matrix((vals, (rows, cols)), shape=(n, col)))
+    return bases
+
+
+def _commutes(a: Any, perm: np.ndarray, sign: np.ndarray) -> bool:
+    """Whether ``P A P^T = A`` to roundoff (``P`` as in :func:`_reflection_bases`)."""
+    p = scipy.sparse.csc_matrix((sign, (np.arange(perm.size), perm)), shape=a.shape)
+    d = p @ a @ p.T - a
+    return bool(abs(d).max() <= 1e-12 * abs(a).max()) if d.nnz else True
+
+
 def quadratic_modes(
-    m: Any, c: Any, k: Any, *, omega_max: float, method: str = "auto"
+    m: Any,
+    c: Any,
+    k: Any,
+    *,
+    omega_max: float,
+    method: str = "auto",
+    reflection: tuple[np.ndarray, np.ndarray] | None = None,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Modes of ``M u'' + C u' + K u = F`` with ``|lam| <= omega_max``, one of each conjugate pair.
 
@@ -134,6 +177,12 @@ def quadratic_modes(
         ``"dense"``: all 2n eigenvalues of the first-order matrix (LAPACK ``?geev``);
         ``"arnoldi"``: shift-invert ARPACK about 0; ``"auto"``: dense up to
         :data:`DENSE_MAX_DOF` DOFs.  ``omega_max`` may be huge (1e300) to keep every mode.
+    reflection : (perm, sign), optional
+        A signed permutation ``(P x)[i] = sign[i] x[perm[i]]`` (an involution) that the system
+        is invariant under, ``P M P^T = M`` and the same for C and K (a track symmetric about
+        its centre).  The dense problem then splits into the symmetric and antisymmetric
+        halves, two eigenproblems of half the size (a quarter of the work); if the matrices
+        do not commute with ``P`` to roundoff it is ignored.
 
     Returns
     -------
@@ -166,7 +215,16 @@ def quadratic_modes(
     n = m.shape[0]
     if method == "arnoldi" and n < 8:
         raise validation.error("method", f"arnoldi needs at least 8 DOFs, got {n!r}")
-    if method == "dense" or (method == "auto" and (n <= DENSE_MAX_DOF or n < 8)):
+    dense = method == "dense" or (method == "auto" and (n <= DENSE_MAX_DOF or n < 8))
+    if dense and reflection is not None and all(_commutes(a, *reflection) for a in (m, c, k)):
+        parts = []
+        for q in _reflection_bases(*reflection):
+            if q.shape[1]:
+                lq, vq = _dense(q.T @ m @ q, q.T @ c @ q, q.T @ k @ q)
+                parts.append((lq, q @ vq))
+        lam = np.concatenate([p[0] for p in parts])
+        vec = np.concatenate([p[1] for p in parts], axis=1)
+    elif dense:
         lam, vec = _dense(m, c, k)
     else:
         lam, vec = _arnoldi(m, c, k, omega_max, 2 * _count_below(m, k, omega_max))

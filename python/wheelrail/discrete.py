@@ -16,7 +16,12 @@ finite elements on discrete pad - sleeper mass - ballast supports.
 * :meth:`DiscreteTrack.modes` -> :class:`TrackModes` -- undamped modes with modal loss factors,
   mass-normalised, with the rail-displacement shapes evaluated at any running position by the
   element shape functions: the data a moving-contact (modal superposition) time integration
-  consumes.
+  consumes (hysteretic damping, frequency domain).
+* :meth:`DiscreteTrack.damping_matrix`, :meth:`DiscreteTrack.viscous_receptance` and
+  :meth:`DiscreteTrack.state_space_modes` -> :class:`~wheelrail.statespace.StateSpaceModes`
+  -- the causal (viscous) counterpart of the hysteretic damping, with reference frequencies
+  :class:`ViscousDamping`, and its complex modes for a time integration with a moving contact;
+  :meth:`DiscreteTrack.for_moving_wheel` -- the shorter track that needs fewest modes.
 
 The lateral/torsional rail on discrete supports is not built yet (``docs/discrete.md``).
 
@@ -43,14 +48,23 @@ import scipy.sparse.linalg
 
 from . import validation
 from .receptance import TrackParameters, _frequencies
+from .statespace import DENSE_MAX_DOF, StateSpaceModes, quadratic_modes
+from .timoshenko import _element_mass, _element_stiffness, _point_flexibility, _shape
 
 __all__ = [
     "DEFAULT_N_BAYS",
     "DEFAULT_ELEMENTS_PER_BAY",
+    "DEFAULT_STATE_SPACE_FMAX",
+    "MOVING_WHEEL_ELEMENTS_PER_BAY",
+    "MOVING_WHEEL_N_BAYS",
     "DiscreteTrack",
+    "StateSpaceModes",
     "TrackModes",
+    "ViscousDamping",
     "pinned_pinned_frequency",
     "plot_discrete_receptance",
+    "plot_viscous_receptance",
+    "support_resonances",
 ]
 
 #: Default number of bays: with the graded end zones, 81 bays (49.2 m of rail) put the
@@ -63,79 +77,27 @@ DEFAULT_N_BAYS = 81
 #: convergence"; the element converges at second order in Table 1's shear-flexible rail).
 DEFAULT_ELEMENTS_PER_BAY = 16
 
+#: Default ``fmax`` of :meth:`DiscreteTrack.state_space_modes`, Hz: with the static residual,
+#: the modes with ``|lam| <= 2 pi 7 kHz`` of :meth:`DiscreteTrack.for_moving_wheel` (263
+#: complex modes) are within 0.57 dB max / 0.06 dB rms of the direct viscous solve over
+#: 50 Hz - 5 kHz, above a sleeper and at mid-span, in the central bay and 4 bays either side
+#: (``docs/discrete.md``, "Time-domain damping and state-space modes").
+DEFAULT_STATE_SPACE_FMAX = 7e3
+
+#: The moving wheel's track (:meth:`DiscreteTrack.for_moving_wheel`): bays and elements per
+#: bay.  41 bays with the default 10-bay graded end zones keep 21 bays between the zones, so
+#: the paper's run (0.11 s at 140 km/h, 4.3 m, 7.1 bays) stays 7 bays from them; 12 elements
+#: per bay cost no more modes below 7 kHz than 8 (263 against 255) and halve the element
+#: error at the third pinned-pinned order.
+MOVING_WHEEL_N_BAYS = 41
+MOVING_WHEEL_ELEMENTS_PER_BAY = 12
+
 #: Bays at each end of the rail over which the rail's loss factor is raised (graded, so that
 #: the end zones absorb the bending waves rather than reflect them; ``docs/discrete.md``).
 DEFAULT_END_BAYS = 10
 
 #: Extra rail loss factor at the rail's ends (a quadratic ramp over the end zone).
 DEFAULT_END_LOSS_FACTOR = 0.3
-
-#: Gauss-Legendre points for the consistent mass integral (the integrand is a polynomial of
-#: degree 6 in the element coordinate, integrated exactly by 4 points).
-_GAUSS = np.polynomial.legendre.leggauss(4)
-
-
-# --------------------------------------------------------------------------------------------
-# the Timoshenko element (Friedman & Kosmatka 1993)
-
-
-def _shape(xi: np.ndarray, le: float, phi: float) -> tuple[np.ndarray, np.ndarray]:
-    """Interdependent shape functions at ``xi = x / le`` in [0, 1] (F&K 1993, eq. 13).
-
-    Returns ``(N_w, N_theta)``, each of shape ``(len(xi), 4)``, for the element DOFs
-    ``[w1, theta1, w2, theta2]`` with ``theta`` the rotation of the cross-section (``= dw/dx``
-    without shear).  ``phi = 12 EI / (kappa G A le^2)`` is the shear parameter.
-    """
-    xi = np.asarray(xi, dtype=float)
-    c = 1.0 / (1.0 + phi)
-    x2, x3 = xi * xi, xi * xi * xi
-    nw = np.stack(
-        [
-            c * (2.0 * x3 - 3.0 * x2 - phi * xi + 1.0 + phi),
-            c * le * (x3 - (2.0 + 0.5 * phi) * x2 + (1.0 + 0.5 * phi) * xi),
-            -c * (2.0 * x3 - 3.0 * x2 - phi * xi),
-            c * le * (x3 - (1.0 - 0.5 * phi) * x2 - 0.5 * phi * xi),
-        ],
-        axis=-1,
-    )
-    nt = np.stack(
-        [
-            6.0 * c / le * (x2 - xi),
-            c * (3.0 * x2 - (4.0 + phi) * xi + 1.0 + phi),
-            -6.0 * c / le * (x2 - xi),
-            c * (3.0 * x2 - (2.0 - phi) * xi),
-        ],
-        axis=-1,
-    )
-    return nw, nt
-
-
-def _element_stiffness(le: float, EI: float, kGA: float) -> np.ndarray:
-    """Element stiffness matrix (F&K 1993, eq. 17); exact for a statically loaded beam."""
-    phi = 12.0 * EI / (kGA * le * le)
-    L = le
-    return (EI / ((1.0 + phi) * L**3)) * np.array(
-        [
-            [12.0, 6.0 * L, -12.0, 6.0 * L],
-            [6.0 * L, (4.0 + phi) * L * L, -6.0 * L, (2.0 - phi) * L * L],
-            [-12.0, -6.0 * L, 12.0, -6.0 * L],
-            [6.0 * L, (2.0 - phi) * L * L, -6.0 * L, (4.0 + phi) * L * L],
-        ]
-    )
-
-
-def _element_mass(le: float, rhoA: float, rhoI: float, phi: float) -> np.ndarray:
-    """Consistent mass: ``int rho A N_w^T N_w + rho I N_theta^T N_theta dx`` (F&K 1993, eq. 19-21).
-
-    Integrated by 4-point Gauss-Legendre quadrature, exact for these degree-6 polynomials, so it
-    is the closed form of F&K's eq. 20-21 (checked in ``tests/test_discrete.py``).
-    """
-    t, wts = _GAUSS
-    xi = 0.5 * (t + 1.0)
-    nw, nt = _shape(xi, le, phi)
-    wq = 0.5 * le * wts
-    return rhoA * (nw.T * wq) @ nw + rhoI * (nt.T * wq) @ nt
-
 
 # --------------------------------------------------------------------------------------------
 # input checks
@@ -174,6 +136,96 @@ def _positions(position: Any) -> np.ndarray:
 
 
 # --------------------------------------------------------------------------------------------
+# the causal (viscous) damping
+
+
+def support_resonances(params: TrackParameters) -> tuple[float, float]:
+    """The two resonances of the locally reacting support, Hz: ``(track on ballast, rail on pad)``.
+
+    Rail mass ``rho A`` on the pad ``k_pv`` over the sleeper mass ``m_s`` on the ballast
+    ``k_bv`` (all per unit length, Table 1), the two-mass system whose natural frequencies are
+    the roots of ``(k_pv - rho A w^2)(k_pv + k_bv - m_s w^2) = k_pv^2``: 79.6 and 550 Hz for
+    Table 1, the receptance peaks of section 2 ("about 80 Hz, track on ballast; 550 Hz, rail on
+    pads").  The ballast's loss matters most at the lower, where the whole track bounces on it;
+    the pad's at the upper, where the rail bounces on the pads over nearly still sleepers.
+
+    Examples
+    --------
+    >>> [round(x, 1) for x in support_resonances(TrackParameters())]
+    [79.6, 549.6]
+    """
+    mr, ms = params.rho * params.A, params.m_s
+    kp, kb = params.k_pv, params.k_bv
+    a = mr * ms
+    b = -(mr * (kp + kb) + ms * kp)
+    c = kp * kb
+    disc = math.sqrt(b * b - 4.0 * a * c)
+    w2_low = 2.0 * c / (-b + disc)  # the smaller root without cancellation
+    w2_high = (-b + disc) / (2.0 * a)
+    return math.sqrt(w2_low) / (2.0 * math.pi), math.sqrt(w2_high) / (2.0 * math.pi)
+
+
+@dataclass(frozen=True)
+class ViscousDamping:
+    """Reference frequencies of the causal (viscous) damping of a :class:`DiscreteTrack`, Hz.
+
+    Hysteretic damping ``k (1 + i eta)`` is replaced, element by element, by a viscous damper
+    ``c = eta k / omega_ref`` with the same dissipation at ``omega_ref = 2 pi f_ref``
+    (``c omega = eta k`` there; below it the damper dissipates less, above it more).  ``None``
+    takes the default, chosen where that element's loss matters most:
+
+    * ``pad``: the pinned-pinned frequency (:func:`pinned_pinned_frequency`, 1060 Hz for
+      Table 1 at 0.6 m).  The pads' loss sets the rail-on-pad resonance (550 Hz, the upper of
+      :func:`support_resonances`) and the decay of the bending waves that propagate above it;
+      a reference at the resonance itself under-damps the pinned-pinned band and over-damps
+      2-5 kHz by up to 9x (``c omega / k`` grows with frequency), which the pinned-pinned
+      frequency, in the middle of the band where the pads act, balances;
+    * ``ballast``: the track-on-ballast resonance, the lower of :func:`support_resonances`
+      (79.6 Hz), where the whole track bounces on the ballast; above the pad resonance the pads
+      isolate the sleepers and the ballast damper hardly matters (the error is least at this
+      reference: 65 Hz or 100 Hz are worse);
+    * ``rail``: the second pinned-pinned frequency (``order=2``, 2816 Hz): the rail's own loss
+      ``eta_r`` enters as stiffness-proportional damping ``eta_r K_e / omega_ref`` of each
+      element and sets the heights of the pinned-pinned peaks (their modes have nodes at the
+      sleepers, so the pads hardly damp them); 2816 Hz balances the first order against the
+      second and third (at the first order, 1060 Hz, the second peak is 5.6 dB low);
+    * ``end``: the graded end-zone loss, as the same stiffness-proportional element damping
+      ``eta_end,e K_e / omega_ref``; by default the rail's reference.  It grows with frequency,
+      so the end zones absorb the short waves (which the supports damp least) more than the
+      hysteretic zone does and the long ones less; the track-length convergence holds
+      (``docs/discrete.md``).  It also puts the slow real eigenvalues of the overdamped
+      end-zone element modes, which accumulate at ``-omega_ref / (eta_r + eta_end)``
+      (9.1 kHz for the default zone), above the ``fmax`` a moving wheel needs.
+
+    With these defaults the viscous receptance of the default track is within 1.0-1.1 dB rms
+    (4.3 dB max) of the hysteretic one over 50 Hz - 5 kHz, against 1.2 dB rms (5.6 dB max)
+    with the pad at its resonance and the rail at the pinned-pinned frequency
+    (``docs/discrete.md``, "Time-domain damping and state-space modes").
+
+    Parameters
+    ----------
+    pad, ballast, rail, end : float or None
+        Reference frequencies, Hz (finite, positive), or ``None`` for the default above.
+
+    Examples
+    --------
+    >>> ViscousDamping(pad=600.0).pad
+    600.0
+    """
+
+    pad: float | None = None
+    ballast: float | None = None
+    rail: float | None = None
+    end: float | None = None
+
+    def __post_init__(self) -> None:
+        for name in ("pad", "ballast", "rail", "end"):
+            value = getattr(self, name)
+            if value is not None:
+                object.__setattr__(self, name, _positive(name, value))
+
+
+# --------------------------------------------------------------------------------------------
 # the track
 
 
@@ -208,6 +260,15 @@ class DiscreteTrack:
         pads and ballast keep their nominal-``L`` values whatever the local spacing.
     seed : int or None
         Seed for ``numpy.random.default_rng`` when any coefficient of variation is positive.
+    end_bays : int
+        Bays at each end over which the rail's loss factor is graded up (:data:`DEFAULT_END_BAYS`).
+    end_loss_factor : float
+        Extra rail loss factor at the rail ends (:data:`DEFAULT_END_LOSS_FACTOR`).
+    damping : ViscousDamping
+        Reference frequencies of the causal (viscous) counterpart of the hysteretic damping,
+        used by :meth:`damping_matrix`, :meth:`viscous_receptance` and
+        :meth:`state_space_modes` (the frequency-domain :meth:`vertical_receptance` is
+        hysteretic and does not use it).
 
     Raises
     ------
@@ -236,6 +297,7 @@ class DiscreteTrack:
     seed: int | None = None
     end_bays: int = DEFAULT_END_BAYS
     end_loss_factor: float = DEFAULT_END_LOSS_FACTOR
+    damping: ViscousDamping = field(default_factory=ViscousDamping)
     # derived in __post_init__: bay lengths, per-support stiffnesses, cached matrices and modes
     _bays: np.ndarray = field(init=False, repr=False, compare=False)
     _pad: np.ndarray = field(init=False, repr=False, compare=False)
@@ -267,6 +329,11 @@ class DiscreteTrack:
         object.__setattr__(
             self, "end_loss_factor", _nonnegative("end_loss_factor", self.end_loss_factor)
         )
+        if not isinstance(self.damping, ViscousDamping):
+            raise validation.error(
+                "damping",
+                f"must be a ViscousDamping instance, got {type(self.damping).__name__}",
+            )
         if self.spacing_cv >= 0.5:
             raise validation.error("spacing_cv", f"must be below 0.5, got {self.spacing_cv!r}")
         if self.seed is not None and (
@@ -283,6 +350,36 @@ class DiscreteTrack:
         object.__setattr__(self, "_pad", pad)
         object.__setattr__(self, "_ballast", ballast)
         object.__setattr__(self, "_cache", {})
+
+    @classmethod
+    def for_moving_wheel(
+        cls, params: TrackParameters | None = None, **changes: Any
+    ) -> DiscreteTrack:
+        """The track for the moving wheel's modal time integration: as few modes as will do.
+
+        :data:`MOVING_WHEEL_N_BAYS` (41) bays, :data:`MOVING_WHEEL_ELEMENTS_PER_BAY` (12)
+        elements per bay, the default graded end zones (10 bays, +0.3) and viscous references;
+        with :meth:`state_space_modes` at its default ``fmax`` (7 kHz) and the static residual
+        this is 263 complex modes, ``max |lam| dt = 0.088`` at dt = 2 us, within 0.57 dB of the
+        track's direct viscous solve and 2.3 dB max / 0.28 dB rms of the default 81-bay,
+        16-element track over 50 Hz - 5 kHz (the maximum at the pinned-pinned resonance,
+        whose sharp peak depends on the track length; ``docs/discrete.md``).  ``changes``
+        override any field.
+
+        Examples
+        --------
+        >>> t = DiscreteTrack.for_moving_wheel()
+        >>> t.n_bays, t.elements_per_bay, t.end_bays
+        (41, 12, 10)
+        """
+        fields: dict[str, Any] = {
+            "n_bays": MOVING_WHEEL_N_BAYS,
+            "elements_per_bay": MOVING_WHEEL_ELEMENTS_PER_BAY,
+        }
+        fields.update(changes)
+        if params is not None:
+            fields["params"] = params
+        return cls(**fields)
 
     def replace(self, **changes: Any) -> DiscreteTrack:
         """Return a copy with the given fields changed (validated like the constructor)."""
@@ -363,7 +460,7 @@ class DiscreteTrack:
         zone = self.end_bays * L + 0.5 * L
         depth = np.maximum(zone - np.minimum(centre, node_x[-1] - centre), 0.0) / zone
         eta_end = self.end_loss_factor * depth**2 if self.end_bays > 0 else np.zeros(le.size)
-        rows, cols, kv, mv, kiv = [], [], [], [], []
+        rows, cols, kv, mv, kiv, kev = [], [], [], [], [], []
         idx = np.arange(4)
         for e, length in enumerate(le):
             phi = 12.0 * EI / (kGA * length * length)
@@ -374,12 +471,15 @@ class DiscreteTrack:
             cols.append(np.tile(dofs, 4))
             kv.append(ke.ravel())
             kiv.append((p.eta_r + eta_end[e]) * ke.ravel())
+            kev.append(eta_end[e] * ke.ravel())
             mv.append(me.ravel())
         rows_r = np.concatenate(rows)
         cols_r = np.concatenate(cols)
         shape = (n_dof, n_dof)
         k_rail = scipy.sparse.coo_matrix((np.concatenate(kv), (rows_r, cols_r)), shape).tocsc()
         k_rail_i = scipy.sparse.coo_matrix((np.concatenate(kiv), (rows_r, cols_r)), shape).tocsc()
+        # sum_e eta_end,e K_e: the end zones' extra loss, for the viscous damping matrix
+        k_rail_end = scipy.sparse.coo_matrix((np.concatenate(kev), (rows_r, cols_r)), shape).tocsc()
         m = scipy.sparse.coo_matrix((np.concatenate(mv), (rows_r, cols_r)), shape).tolil()
         s_dof = 2 * n_nodes + np.arange(self.n_bays + 1)
         r_dof = 2 * sleeper_node
@@ -399,6 +499,7 @@ class DiscreteTrack:
             "n_dof": n_dof,
             "k_rail": k_rail,
             "k_rail_i": k_rail_i,
+            "k_rail_end": k_rail_end,
             "eta_end": eta_end,
             "k_pad": k_pad,
             "k_bal": k_bal,
@@ -433,13 +534,57 @@ class DiscreteTrack:
         nw, _ = _shape(np.array([xi]), le[e], mesh["phi"][e])
         return 2 * e + np.arange(4), nw[0]
 
+    def _reflection(self) -> tuple[np.ndarray, np.ndarray] | None:
+        """The mirror image about the rail's centre as a signed DOF permutation, or None.
+
+        Node ``i`` maps to node ``n_nodes - 1 - i`` with ``w -> w`` and ``theta -> -theta``
+        (the slope changes sign with ``x -> L - x``), sleeper ``s`` to ``n_s - 1 - s``.  Only a
+        track without random variation is symmetric; :func:`~wheelrail.statespace.quadratic_modes`
+        checks the matrices commute with it before using it.
+        """
+        if self.pad_cv or self.ballast_cv or self.spacing_cv:
+            return None
+        mesh = self._mesh()
+        n_nodes = mesh["node_x"].size
+        n_s = self.n_bays + 1
+        mirror = n_nodes - 1 - np.arange(n_nodes)
+        perm = np.concatenate(
+            [
+                np.stack([2 * mirror, 2 * mirror + 1], axis=1).ravel(),
+                2 * n_nodes + (n_s - 1 - np.arange(n_s)),
+            ]
+        )
+        sign = np.concatenate([np.tile([1.0, -1.0], n_nodes), np.ones(n_s)])
+        return perm, sign
+
+    def _interior(self, s: float) -> tuple[float, int]:
+        """The clamped element's own flexibility at ``s`` (m/N, real) and the element index.
+
+        Added to the nodal solution ``N^T u`` it makes the static deflection under a load
+        inside an element exact (``wheelrail.timoshenko._point_flexibility``); zero at nodes.
+        Its loss factor is the element's: divide by ``1 + i eta_e`` (hysteretic) or
+        ``1 + i omega beta_e`` (viscous).
+        """
+        mesh, p = self._mesh(), self.params
+        node_x, le = mesh["node_x"], mesh["le"]
+        e = int(np.clip(np.searchsorted(node_x, s, side="right") - 1, 0, le.size - 1))
+        xi = (s - node_x[e]) / le[e]
+        return _point_flexibility(xi, le[e], p.E * p.I, p.kappa * p.G * p.A), e
+
+    def _element_loss(self, e: int) -> float:
+        """Hysteretic loss factor of rail element ``e`` (``eta_r`` plus its end-zone part)."""
+        return float(self.params.eta_r + self._mesh()["eta_end"][e])
+
     def vertical_receptance(self, f: Any, *, position: Any = 0.0) -> np.ndarray:
         """Vertical point receptance at ``position`` in the central bay, m/N.
 
         A direct solve ``(K_r + i K_i - omega^2 M) u = N(x)`` at each frequency (sparse LU,
-        ``scipy.sparse.linalg.splu``), and ``alpha = N(x)^T u``, with ``N(x)`` the element's
-        displacement shape functions at the load point: the load and the response are at the
-        same running position, anywhere in an element.
+        ``scipy.sparse.linalg.splu``), and ``alpha = N(x)^T u + g_e / (1 + i eta_e)``, with
+        ``N(x)`` the element's displacement shape functions at the load point and ``g_e`` the
+        loaded element's own flexibility clamped at its nodes
+        (``wheelrail.timoshenko._point_flexibility``, zero at nodes), which makes the static
+        deflection exact between nodes: the load and the response are at the same running
+        position, anywhere in an element.
 
         Parameters
         ----------
@@ -469,7 +614,10 @@ class DiscreteTrack:
             raise validation.error(
                 "position", f"must be a single number, got an array of shape {x.shape}"
             )
-        dofs, n = self._load_vector(float(self.position(x)))
+        s_x = float(self.position(x))
+        dofs, n = self._load_vector(s_x)
+        g, e = self._interior(s_x)
+        g_h = g / (1.0 + 1j * self._element_loss(e))
         k_r, k_i = self.stiffness_matrices()
         k = (k_r + 1j * k_i).tocsc()
         m = self._mesh()["m"]
@@ -479,7 +627,7 @@ class DiscreteTrack:
         for j, fj in enumerate(arr.ravel()):
             w2 = (2.0 * np.pi * fj) ** 2
             u = scipy.sparse.linalg.splu((k - w2 * m).tocsc()).solve(rhs)
-            out[j] = n @ u[dofs]
+            out[j] = n @ u[dofs] + g_h
         return out.reshape(arr.shape)
 
     def static_receptance(self, *, position: Any = 0.0, damped: bool = False) -> float | complex:
@@ -489,14 +637,199 @@ class DiscreteTrack:
         :meth:`vertical_receptance`); otherwise the real stiffness.
         """
         x = _positions(position)
-        dofs, n = self._load_vector(float(self.position(x)))
+        s_x = float(self.position(x))
+        dofs, n = self._load_vector(s_x)
+        g, e = self._interior(s_x)
         k_r, k_i = self.stiffness_matrices()
         k = (k_r + 1j * k_i) if damped else k_r
         rhs = np.zeros(k.shape[0], dtype=complex if damped else float)
         rhs[dofs] = n
         u = scipy.sparse.linalg.spsolve(k.tocsc(), rhs)
         value = n @ u[dofs]
-        return complex(value) if damped else float(value)
+        if damped:
+            return complex(value + g / (1.0 + 1j * self._element_loss(e)))
+        return float(value + g)
+
+    # ---------------------------------------------------------------- causal damping
+
+    def reference_frequencies(self) -> dict[str, float]:
+        """The viscous dampers' reference frequencies, Hz, with the defaults resolved.
+
+        Examples
+        --------
+        >>> {k: round(v, 1) for k, v in DiscreteTrack().reference_frequencies().items()}
+        {'pad': 1060.3, 'ballast': 79.6, 'rail': 2816.1, 'end': 2816.1}
+        """
+        d = self.damping
+        f_ballast, _ = support_resonances(self.params)
+        f_pp = pinned_pinned_frequency(self.params, spacing=self.spacing)
+        f_pp2 = pinned_pinned_frequency(self.params, spacing=self.spacing, order=2)
+        rail = f_pp2 if d.rail is None else d.rail
+        return {
+            "pad": f_pp if d.pad is None else d.pad,
+            "ballast": f_ballast if d.ballast is None else d.ballast,
+            "rail": rail,
+            "end": rail if d.end is None else d.end,
+        }
+
+    def damping_matrix(self) -> Any:
+        """Viscous damping matrix ``C`` (scipy sparse, N s/m), the causal counterpart of ``K_i``.
+
+        ``C = eta_p K_pad / w_pad + eta_b K_ballast / w_ballast
+        + sum_e (eta_r / w_rail + eta_end,e / w_end) K_e``: each hysteretic element ``eta k``
+        becomes a damper of equal dissipation at its reference frequency ``w = 2 pi f_ref``
+        (:meth:`reference_frequencies`); the rail's and the end zones' loss are
+        stiffness-proportional element damping.  DOFs as in :meth:`stiffness_matrices`.
+        Statics (``K_r``) are unchanged.
+        """
+        key = ("damping", self.damping)
+        if key in self._cache:
+            return self._cache[key]
+        mesh, p = self._mesh(), self.params
+        w = {k: 2.0 * np.pi * v for k, v in self.reference_frequencies().items()}
+        c = (
+            (p.eta_p / w["pad"]) * mesh["k_pad"]
+            + (p.eta_b / w["ballast"]) * mesh["k_bal"]
+            + (p.eta_r / w["rail"]) * mesh["k_rail"]
+            + (1.0 / w["end"]) * mesh["k_rail_end"]
+        ).tocsc()
+        self._cache[key] = c
+        return c
+
+    def viscous_receptance(self, f: Any, *, position: Any = 0.0) -> np.ndarray:
+        """Vertical point receptance of the viscous (causal) track at ``position``, m/N.
+
+        A direct sparse solve ``(K_r + i omega C - omega^2 M) u = N(x)`` at each frequency,
+        ``alpha = N(x)^T u + g_e``, as :meth:`vertical_receptance` with ``C`` of
+        :meth:`damping_matrix` in place of the hysteretic ``K_i / omega``.  The loaded
+        element's clamped flexibility ``g_e`` is taken undamped (its viscous loss
+        ``omega beta_e`` is below 2 % of it up to 5 kHz), as the state-space model carries it
+        in its real static residual, so that the modal receptance converges to this one.
+
+        Examples
+        --------
+        Viscous damping leaves the statics alone (the hysteretic track keeps its loss at f -> 0):
+
+        >>> t = DiscreteTrack(n_bays=21, end_bays=4)
+        >>> a = t.viscous_receptance(1e-4, position=0.5)
+        >>> round(float(abs(a)) / t.static_receptance(position=0.5), 6)
+        1.0
+        """
+        arr = _frequencies(f)
+        x = _positions(position)
+        if x.ndim:
+            raise validation.error(
+                "position", f"must be a single number, got an array of shape {x.shape}"
+            )
+        s_x = float(self.position(x))
+        dofs, n = self._load_vector(s_x)
+        g, _ = self._interior(s_x)
+        k_r, _ = self.stiffness_matrices()
+        c = self.damping_matrix()
+        m = self._mesh()["m"]
+        rhs = np.zeros(k_r.shape[0], dtype=complex)
+        rhs[dofs] = n
+        out = np.empty(arr.size, dtype=complex)
+        for j, fj in enumerate(arr.ravel()):
+            w = 2.0 * np.pi * fj
+            u = scipy.sparse.linalg.splu((k_r + 1j * w * c - w * w * m).tocsc()).solve(rhs)
+            out[j] = n @ u[dofs] + g
+        return out.reshape(arr.shape)
+
+    def state_space_modes(
+        self, *, fmax: float = DEFAULT_STATE_SPACE_FMAX, method: str = "auto"
+    ) -> StateSpaceModes:
+        """Causal complex modes of the viscous track with |lam| <= 2 pi fmax (StateSpaceModes).
+
+        Solves ``(lam^2 M + lam C + K_r) phi = 0`` (:func:`wheelrail.statespace.quadratic_modes`:
+        the dense first-order eigenproblem up to ``statespace.DENSE_MAX_DOF`` DOFs, all 2n
+        eigenvalues once per damping model and ``fmax`` a selection of them; shift-invert
+        ARPACK above), normalises ``phi^T (2 lam M + C) phi = 1`` and keeps one of each conjugate
+        pair (weight 2) and the real, overdamped ones (weight +-1), with the static flexibility
+        of the modes left out tabulated per element (``residual_blocks``).  Cached per ``fmax``.
+
+        Parameters
+        ----------
+        fmax : float, keyword-only
+            Largest ``|lam| / 2 pi`` kept, Hz (for an underdamped mode, its undamped natural
+            frequency).
+        method : {"auto", "dense", "arnoldi"}, keyword-only
+            Eigensolver (:func:`wheelrail.statespace.quadratic_modes`).
+
+        Returns
+        -------
+        StateSpaceModes
+
+        Examples
+        --------
+        >>> t = DiscreteTrack(n_bays=9, elements_per_bay=4, end_bays=3)
+        >>> ss = t.state_space_modes(fmax=5e3)
+        >>> ss.rail_shapes.shape[:2] == (ss.node_x.size, 2), set(ss.weight) <= {2.0, 1.0, -1.0}
+        (True, True)
+        """
+        fmax = _positive("fmax", fmax)
+        if method not in ("auto", "dense", "arnoldi"):
+            raise validation.error("method", f"must be one of auto, dense, arnoldi; got {method!r}")
+        k_r, _ = self.stiffness_matrices()
+        c = self.damping_matrix()
+        mesh = self._mesh()
+        n_dof = k_r.shape[0]
+        if method == "auto":
+            method = "dense" if n_dof <= DENSE_MAX_DOF else "arnoldi"
+        key = ("state_space", fmax, method, self.damping)
+        if key in self._cache:
+            return self._cache[key]
+        w_max = 2.0 * np.pi * fmax
+        if method == "dense":
+            # all 2n eigenvalues once per damping model, then any fmax is a selection
+            all_key = ("quadratic_all", self.damping)
+            if all_key not in self._cache:
+                self._cache[all_key] = quadratic_modes(
+                    mesh["m"],
+                    c,
+                    k_r,
+                    omega_max=1e300,
+                    method="dense",
+                    reflection=self._reflection(),
+                )
+            lam, shapes, weight = self._cache[all_key]
+            sel = np.abs(lam) <= w_max
+            lam, shapes, weight = lam[sel], shapes[:, sel], weight[sel]
+        else:
+            lam, shapes, weight = quadratic_modes(
+                mesh["m"], c, k_r, omega_max=w_max, method="arnoldi"
+            )
+        if lam.size == 0:
+            raise validation.error("fmax", f"no mode of the track lies below it, got {fmax!r}")
+        n_nodes = mesh["node_x"].size
+        n_el = n_nodes - 1
+        rail = shapes[: 2 * n_nodes]
+        # the exact static flexibility on each element's four DOFs, (K_r^-1)_ee
+        lu = scipy.sparse.linalg.splu(k_r.tocsc())
+        eye = np.zeros((k_r.shape[0], 2 * n_nodes))
+        eye[np.arange(2 * n_nodes), np.arange(2 * n_nodes)] = 1.0
+        g = lu.solve(eye)[: 2 * n_nodes]
+        idx = 2 * np.arange(n_el)[:, None] + np.arange(4)[None, :]
+        blocks = g[idx[:, :, None], idx[:, None, :]]
+        # minus the kept modes' static part, sum_j w_j Re(phi_e phi_e^T / (-lam_j))
+        pe = rail[idx]  # (n_el, 4, m)
+        modal = np.einsum("eam,ebm,m->eab", pe, pe, weight / (-lam)).real
+        result = StateSpaceModes(
+            track=self,
+            lam=lam,
+            rail_shapes=np.ascontiguousarray(rail.reshape(n_nodes, 2, -1)),
+            weight=weight,
+            node_x=mesh["node_x"].copy(),
+            element_length=mesh["le"].copy(),
+            element_phi=mesh["phi"].copy(),
+            residual_blocks=blocks - modal,
+            omega_max=2.0 * np.pi * fmax,
+            bending_stiffness=self.params.E * self.params.I,
+            shear_stiffness=self.params.kappa * self.params.G * self.params.A,
+            shapes=shapes,
+        )
+        self._cache[key] = result
+        return result
 
     # ---------------------------------------------------------------- modes
 
@@ -657,16 +990,19 @@ class TrackModes:
 
     def _static(self, s: float, damped: bool) -> complex:
         dofs, n = self.track._load_vector(s)
+        g_real, e = self.track._interior(s)
+        g = g_real / (1.0 + 1j * self.track._element_loss(e)) if damped else complex(g_real)
         k_r, k_i = self.track.stiffness_matrices()
         k = (k_r + 1j * k_i) if damped else k_r
         rhs = np.zeros(k.shape[0], dtype=complex)
         rhs[dofs] = n
-        return complex(n @ scipy.sparse.linalg.spsolve(k.tocsc(), rhs)[dofs])
+        return complex(n @ scipy.sparse.linalg.spsolve(k.tocsc(), rhs)[dofs] + g)
 
     def residual_flexibility(self, s: float) -> complex:
         """Static flexibility of the modes not kept at rail coordinate ``s``, m/N (complex).
 
-        ``N^T K(0)^-1 N - phi(s)^T (diag(omega^2) + i D)^-1 phi(s)`` with the hysteretic
+        ``N^T K(0)^-1 N + g_e - phi(s)^T (diag(omega^2) + i D)^-1 phi(s)`` (``g_e`` the loaded
+        element's clamped flexibility, zero at nodes, with its loss) with the hysteretic
         ``K(0) = K_r + i K_i``: added to the truncated modal sum it makes the receptance exact
         at ``f -> 0`` (the static residual correction; e.g. Craig & Kurdila, *Fundamentals of
         Structural Dynamics*, 2006, section 14.3).
@@ -709,12 +1045,16 @@ class TrackModes:
 
 
 def pinned_pinned_frequency(
-    params: TrackParameters | None = None, *, spacing: float = 0.6, beam: str = "timoshenko"
+    params: TrackParameters | None = None,
+    *,
+    spacing: float = 0.6,
+    beam: str = "timoshenko",
+    order: int = 1,
 ) -> float:
-    """First natural frequency of one bay as a simply supported beam, Hz.
+    """Natural frequency of one bay as a simply supported beam, Hz (``order`` half-waves).
 
     Euler-Bernoulli: ``(pi/L)^2 sqrt(EI / (rho A)) / (2 pi)``.  Timoshenko: the lower root of
-    ``(kGA k^2 - rho A w^2)(EI k^2 + kGA - rho I w^2) = (kGA k)^2`` with ``k = pi / L`` (the
+    ``(kGA k^2 - rho A w^2)(EI k^2 + kGA - rho I w^2) = (kGA k)^2`` with ``k = order pi / L`` (the
     simply supported Timoshenko beam, e.g. Han, Benaroya & Wei, J. Sound Vib. 225, 1999).  On
     point supports that do not resist rotation this is the upper edge of the rail's first
     propagation band, whose mode has nodes at every sleeper (the pinned-pinned resonance).
@@ -723,10 +1063,12 @@ def pinned_pinned_frequency(
     --------
     >>> round(pinned_pinned_frequency()), round(pinned_pinned_frequency(beam="euler-bernoulli"))
     (1060, 1427)
+    >>> round(pinned_pinned_frequency(order=2)), round(pinned_pinned_frequency(order=3))
+    (2816, 4578)
     """
     p = TrackParameters() if params is None else params
     L = _positive("spacing", spacing)
-    k = math.pi / L
+    k = _integer("order", order, 1) * math.pi / L
     EI, rhoA = p.E * p.I, p.rho * p.A
     if beam == "euler-bernoulli":
         return k * k * math.sqrt(EI / rhoA) / (2.0 * math.pi)
@@ -797,6 +1139,78 @@ def plot_discrete_receptance(
         f"vertical receptance: {t.n_bays} bays at L = {t.spacing:g} m, Table 1 per support"
     )
     mag.legend(loc="lower left", fontsize=8)
+    ph.set_ylabel("phase, degrees")
+    ph.set_xlabel("frequency, Hz")
+    ph.set_ylim(-180.0, 0.0)
+    return fig
+
+
+def plot_viscous_receptance(
+    f: Any = None, track: DiscreteTrack | None = None, *, positions: Any = (0.0, 0.5)
+) -> Any:
+    """The causal (viscous) receptance of a discrete track against the hysteretic one.
+
+    Needs matplotlib (the ``plot`` extra).  Magnitude, the dB difference viscous - hysteretic
+    and phase at ``positions`` (fractions of the bay), 50 Hz - 5 kHz by default, with the
+    reference frequencies of :meth:`DiscreteTrack.reference_frequencies` marked.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+
+    Examples
+    --------
+    >>> fig = plot_viscous_receptance([100.0, 1060.0], DiscreteTrack(n_bays=9, end_bays=3))
+    >>> [len(ax.lines) >= 2 for ax in fig.axes]  # two positions on each axis
+    [True, True, True]
+    """
+    try:
+        from matplotlib.figure import Figure
+    except ImportError as exc:  # pragma: no cover - depends on the environment
+        raise ImportError(
+            "plot_viscous_receptance needs matplotlib: pip install 'wheelrail[plot]'"
+        ) from exc
+    freq = np.geomspace(50.0, 5000.0, 600) if f is None else _frequencies(f).ravel()
+    t = DiscreteTrack() if track is None else track
+    fig = Figure(figsize=(9, 8), layout="constrained")
+    mag, diff, ph = fig.subplots(3, 1, sharex=True, height_ratios=(3, 1.5, 2))
+    for k, x in enumerate(positions):
+        colour = f"C{k}"
+        label = {0.0: "above a sleeper", 0.5: "mid-span"}.get(float(x), f"x = {x:g} L")
+        h = t.vertical_receptance(freq, position=x)
+        v = t.viscous_receptance(freq, position=x)
+        mag.semilogx(
+            freq, 20 * np.log10(np.abs(h)), "-", color=colour, lw=1.6, label=f"hysteretic, {label}"
+        )
+        mag.semilogx(
+            freq, 20 * np.log10(np.abs(v)), "--", color=colour, lw=1.2, label=f"viscous, {label}"
+        )
+        diff.semilogx(freq, 20 * np.log10(np.abs(v) / np.abs(h)), "-", color=colour, lw=1.0)
+        ph.semilogx(freq, np.degrees(np.angle(h)), "-", color=colour, lw=1.6)
+        ph.semilogx(freq, np.degrees(np.angle(v)), "--", color=colour, lw=1.2)
+    refs = t.reference_frequencies()
+    for ax in (mag, diff, ph):
+        for name in ("ballast", "pad", "rail"):
+            if freq.min() <= refs[name] <= freq.max():
+                ax.axvline(refs[name], color="0.6", ls=":", lw=1.0)
+        ax.grid(True, which="both", alpha=0.3)
+    for name in ("ballast", "pad", "rail"):
+        if freq.min() <= refs[name] <= freq.max():
+            mag.annotate(
+                f"{name} reference {refs[name]:.0f} Hz",
+                (refs[name], mag.get_ylim()[1]),
+                ha="right",
+                va="top",
+                fontsize=8,
+                rotation=90,
+            )
+    mag.set_ylabel("receptance, dB re 1 m/N")
+    mag.set_title(
+        f"causal (viscous) vs hysteretic damping: {t.n_bays} bays at L = {t.spacing:g} m, "
+        f"{t.elements_per_bay} elements per bay"
+    )
+    mag.legend(loc="lower left", fontsize=8, ncol=2)
+    diff.set_ylabel("viscous - hysteretic, dB")
     ph.set_ylabel("phase, degrees")
     ph.set_xlabel("frequency, Hz")
     ph.set_ylim(-180.0, 0.0)

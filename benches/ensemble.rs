@@ -9,7 +9,7 @@
 use criterion::{criterion_group, criterion_main, Criterion};
 use std::hint::black_box;
 use wheelrail::contact::Contact;
-use wheelrail::ensemble::{BandAnalyser, BandPlan, Ensemble, EnsembleConfig, Window};
+use wheelrail::ensemble::{fft_length, BandAnalyser, BandPlan, Ensemble, EnsembleConfig, Window};
 use wheelrail::integrate::RunOptions;
 use wheelrail::model::{Model, Operating, Wheel};
 use wheelrail::synth::Synthesiser;
@@ -53,7 +53,8 @@ fn parts(c: &mut Criterion) {
         b.iter(|| synth.series(&a, &p, black_box(&mut r)).unwrap())
     });
     let mut an = BandAnalyser::new(
-        BandPlan::new(&edges(), SAMPLES - SETTLE, DT).unwrap(),
+        // The ensemble's analysed length: the last fft_length(50,001) = 50,000 samples.
+        BandPlan::new(&edges(), fft_length(SAMPLES - SETTLE), DT).unwrap(),
         Window::Hann,
     )
     .unwrap();

@@ -146,6 +146,39 @@ impl Channel {
     }
 }
 
+/// The analysed length of a band analysis over `available` samples: the largest N <= `available`
+/// of the form 2^a 3^b 5^c (at least 1), so that the FFT is a fast mixed-radix one. An
+/// ensemble analyses the last N samples of its statistics window (`docs/ensemble.md`): for the
+/// paper case 50,000 = 2^4 5^5 of the 50,001 = 3 x 7 x 2381 samples after settle (2381 is prime,
+/// which rustfft transforms by Rader's algorithm: twice the cost, measured). The rule is
+/// `wheelrail.spectra.fft_length`'s.
+pub fn fft_length(available: usize) -> usize {
+    let mut best = 1;
+    let mut p2 = 1usize;
+    while p2 <= available {
+        let mut p3 = p2;
+        while p3 <= available {
+            let mut p5 = p3;
+            while p5 <= available {
+                best = best.max(p5);
+                match p5.checked_mul(5) {
+                    Some(v) => p5 = v,
+                    None => break,
+                }
+            }
+            match p3.checked_mul(3) {
+                Some(v) => p3 = v,
+                None => break,
+            }
+        }
+        match p2.checked_mul(2) {
+            Some(v) => p2 = v,
+            None => break,
+        }
+    }
+    best
+}
+
 /// Which FFT lines of an `N`-sample series fall in each band: band `j` is the lines
 /// `first[j] .. first[j + 1]`, the lines `k` with `edges[j] <= k df < edges[j + 1]`,
 /// `df = 1 / (N dt)` (`numpy.searchsorted(arange(N // 2 + 1) * df, edges, side="left")`).
@@ -393,12 +426,19 @@ impl BandAnalyser {
         &self.plan
     }
 
-    fn check(&self, name: &str, x: &[f64], reference: f64, out: &[f64]) -> Result<()> {
+    /// The last `plan.size()` samples of `x`, after checking `x`, `reference` and `out`.
+    fn check<'x>(
+        &self,
+        name: &str,
+        x: &'x [f64],
+        reference: f64,
+        out: &[f64],
+    ) -> Result<&'x [f64]> {
         let n = self.plan.size;
-        if x.len() != n {
+        if x.len() < n {
             return Err(Error::param(
                 name,
-                format!("expected {n} samples, got {}", x.len()),
+                format!("expected at least {n} samples, got {}", x.len()),
             ));
         }
         if out.len() != self.plan.bands() {
@@ -408,13 +448,13 @@ impl BandAnalyser {
             ));
         }
         positive("reference", reference)?;
-        Ok(())
+        Ok(&x[x.len() - n..])
     }
 
-    /// Band levels `10 log10(P_band / reference^2)` of `x` (length `plan.size()`) into `out`
-    /// (length `plan.bands()`). A band without power is `-inf`.
+    /// Band levels `10 log10(P_band / reference^2)` of the last `plan.size()` samples of `x`
+    /// (at least that many) into `out` (length `plan.bands()`). A band without power is `-inf`.
     pub fn levels(&mut self, x: &[f64], reference: f64, out: &mut [f64]) -> Result<()> {
-        self.check("x", x, reference, out)?;
+        let x = self.check("x", x, reference, out)?;
         self.fill(x, None);
         self.fft
             .process_with_scratch(&mut self.buffer, &mut self.scratch);
@@ -430,7 +470,8 @@ impl BandAnalyser {
     }
 
     /// The band levels of two series at once (one complex FFT), as [`BandAnalyser::levels`] of
-    /// each (to rounding of the larger series' norm; exactly -inf for a zero `y`).
+    /// each (to rounding of the larger series' norm; exactly -inf for a zero `y`): the last
+    /// `plan.size()` samples of each.
     #[allow(clippy::too_many_arguments)]
     pub fn levels_pair(
         &mut self,
@@ -441,8 +482,8 @@ impl BandAnalyser {
         out_x: &mut [f64],
         out_y: &mut [f64],
     ) -> Result<()> {
-        self.check("x", x, ref_x, out_x)?;
-        self.check("y", y, ref_y, out_y)?;
+        let x = self.check("x", x, ref_x, out_x)?;
+        let y = self.check("y", y, ref_y, out_y)?;
         // An identically zero y (f_l with the lateral interaction off) would pick up x's
         // rounding (~1e-16 of its norm) instead of the -inf that its own analysis gives.
         if y.iter().all(|v| *v == 0.0) {
@@ -454,7 +495,8 @@ impl BandAnalyser {
             .process_with_scratch(&mut self.buffer, &mut self.scratch);
         let (z, n) = (&self.buffer, self.plan.size);
         // |X_k|^2 = |Z_k + conj Z_{N-k}|^2 / 4, |Y_k|^2 = |Z_k - conj Z_{N-k}|^2 / 4 (k >= 1).
-        let mirror = |k: usize| z[(n - k) % n].conj();
+        // conj Z_{(N-k) mod N}, written without the integer division (k < N).
+        let mirror = |k: usize| z[if k == 0 { 0 } else { n - k }].conj();
         band_sum(
             &self.plan,
             |k| 0.25 * (z[k] + mirror(k)).norm_sqr(),
@@ -616,7 +658,13 @@ impl Ensemble {
             ));
         }
         let synth = Synthesiser::new(cfg.period, cfg.amplitudes.len())?;
-        let plan = BandPlan::new(&cfg.band_edges, cfg.samples - cfg.settle, cfg.dt)?;
+        // The bands of the last fft_length(window) samples of the statistics window (the
+        // recorder keeps the whole window; the analyser takes its tail).
+        let plan = BandPlan::new(
+            &cfg.band_edges,
+            fft_length(cfg.samples - cfg.settle),
+            cfg.dt,
+        )?;
         let bands = BandAnalyser::new(plan, cfg.window)?;
         if cfg.run.check_step {
             model.check_step(cfg.dt)?;
@@ -968,6 +1016,25 @@ mod tests {
     }
 
     #[test]
+    fn fft_length_is_the_largest_smooth_length_not_above() {
+        // Brute force: the largest n' <= n whose only prime factors are 2, 3 and 5.
+        let smooth = |mut m: usize| {
+            for p in [2, 3, 5] {
+                while m.is_multiple_of(p) {
+                    m /= p;
+                }
+            }
+            m == 1
+        };
+        for n in (1..3000).chain(49_990..50_010).chain([1 << 20, 1_000_003]) {
+            let want = (1..=n).rev().find(|m| smooth(*m)).unwrap();
+            assert_eq!(fft_length(n), want, "{n}");
+        }
+        assert_eq!(fft_length(50_001), 50_000); // the paper case: 0.11 s - 10 ms at 2 us
+        assert_eq!(fft_length(usize::MAX) % 2, 0); // no overflow
+    }
+
+    #[test]
     fn one_realisation_matches_simulate() {
         let model = paper_model();
         let ens = Ensemble::new(model.clone(), config()).unwrap();
@@ -991,7 +1058,8 @@ mod tests {
         let var = w.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / w.len() as f64;
         assert!((out.summary.mean_vertical_force - mean).abs() <= 1e-12 * mean);
         assert!((out.summary.rms_vertical_force - var.sqrt()).abs() <= 1e-9 * var.sqrt());
-        // The bands of f_v analysed on their own.
+        // The bands of f_v analysed on their own: the last fft_length samples of the window.
+        let w = &w[w.len() - fft_length(w.len())..];
         let plan = BandPlan::new(&config().band_edges, w.len(), 5e-6).unwrap();
         let mut an = BandAnalyser::new(plan, Window::Rectangular).unwrap();
         let mut levels = vec![0.0; 3];

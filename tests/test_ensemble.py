@@ -22,6 +22,7 @@ from wheelrail.montecarlo import (
     realisation_seed,
 )
 from wheelrail.roughness import CORRUGATED_140, generate, synthesise
+from wheelrail.spectra import fft_length
 
 # Short runs: 10,000 RK4 steps each, statistics over the last 7,501 samples.
 SHORT = {"duration": 0.02, "settle": 0.005, "progress": False}
@@ -150,8 +151,12 @@ def test_one_realisation_equals_simulate(kept):
         assert kept.window == "hann"  # the default
         pairs = {"vertical_force": "lateral_force", "rail_vertical": "rail_lateral"}
         pairs.update({b: a for a, b in pairs.items()})
+        # The band analysis takes the last fft_length(m) of the m samples after settle (a fast
+        # FFT length; 7,500 of 7,501 here), the statistics all m.
+        b0 = kept.band_start
+        assert b0 == res.vertical_force.size - fft_length(res.vertical_force.size - s0) > s0
         for name, reference in BAND_OUTPUTS.items():
-            x = getattr(res, name)[s0:]
+            x = getattr(res, name)[b0:]
             centres, levels = third_octave(x, dt, reference=reference, window="hann")
             np.testing.assert_array_equal(kept.band_centres, centres)
             # Different FFTs (scipy's real FFT; the kernel's complex FFT of the windowed
@@ -164,7 +169,7 @@ def test_one_realisation_equals_simulate(kept):
             # rounding floor and the bound is 10 log10(e) * 2 eps * sqrt(V / P) (measured: below
             # a tenth of it). Either way a real difference (a wrong normalisation, a line more
             # or less in a band) is > 1e-3 dB.
-            partner = getattr(res, pairs[name])[s0:]
+            partner = getattr(res, pairs[name])[b0:]
             v = max(np.var(x), np.var(partner))
             p = 10.0 ** (levels / 10.0) * reference**2
             floor = 10.0 * np.log10(np.e) * 2.0 * np.finfo(float).eps * np.sqrt(v / p)
@@ -177,11 +182,11 @@ def test_one_realisation_equals_simulate(kept):
 def test_rectangular_window_keeps_the_plain_analysis(kept):
     rect = ensemble(2, seed=1, window=None, **SHORT)
     assert rect.window is None
-    dt, s0 = rect.dt, int(round(rect.settle / rect.dt))
+    dt = rect.dt
     for i in range(2):
         res = rect.simulate(i)
         for name, reference in BAND_OUTPUTS.items():
-            _, levels = third_octave(getattr(res, name)[s0:], dt, reference=reference)
+            _, levels = third_octave(getattr(res, name)[rect.band_start :], dt, reference=reference)
             # As above: FFT rounding only (measured up to 1.4e-10 dB); 1e-8 dB.
             np.testing.assert_allclose(rect.band_levels[name][i], levels, rtol=0, atol=1e-8)
         # The same realisation under the Hann window: the same statistics, other band levels

@@ -11,7 +11,14 @@ from hypothesis import strategies as st
 
 import wheelrail
 from wheelrail import InputError, spectra
-from wheelrail.spectra import band_edges, band_number, exact_centre, nominal_centre, third_octave
+from wheelrail.spectra import (
+    band_edges,
+    band_number,
+    exact_centre,
+    fft_length,
+    nominal_centre,
+    third_octave,
+)
 
 # IEC 61260-1 Annex E nominal mid-band frequencies, 25 Hz to 10 kHz, as printed.
 IEC_NOMINAL = [
@@ -266,3 +273,18 @@ def test_hann_band_powers_of_noise_add_up_to_the_variance():
 def test_bad_window_names_the_parameter(window):
     with pytest.raises(InputError, match="window"):
         third_octave(np.ones(1000), 1e-4, window=window)
+
+
+def test_fft_length_is_the_largest_smooth_length_not_above():
+    # Brute force against the definition: the largest m <= n with no prime factor above 5.
+    def smooth(m):
+        for p in (2, 3, 5):
+            while m % p == 0:
+                m //= p
+        return m == 1
+
+    for n in [*range(1, 2000), *range(49_990, 50_010), 1_000_003]:
+        assert fft_length(n) == max(m for m in range(max(1, n - 20_000), n + 1) if smooth(m)), n
+    assert fft_length(50_001) == 50_000  # the paper case's statistics window
+    with pytest.raises(InputError, match="^n: "):
+        fft_length(0)

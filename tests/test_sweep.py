@@ -78,7 +78,7 @@ def test_simulate_reproduces_the_statistics_of_a_grid_point(res):
         np.testing.assert_allclose(stat["rms_vertical_force"], fv.std(), rtol=1e-12)
         np.testing.assert_allclose(stat["rms_lateral_force"], np.sqrt(np.mean(fl**2)), rtol=1e-13)
         for name, reference in BAND_OUTPUTS.items():
-            x = getattr(sim, name)[s0:]
+            x = getattr(sim, name)[ens.band_start :]  # the last fft_length samples
             centres, levels = third_octave(x, ens.dt, reference=reference, **window)
             np.testing.assert_array_equal(res.band_centres, centres)
             # Different FFTs (the kernel's complex FFT of pairs, scipy's real FFT): <= 1.4e-10

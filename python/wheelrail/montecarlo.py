@@ -216,6 +216,13 @@ class _Progress:
         sys.stderr.flush()
 
 
+def _band_start(samples: int, first: int) -> int:
+    """The first sample of the band analysis of a run of ``samples`` whose statistics start at
+    ``first``: the last ``fft_length(samples - first)`` samples are analysed (the kernel's
+    rule, ``src/ensemble.rs``)."""
+    return samples - spectra.fft_length(samples - first)
+
+
 @dataclass(frozen=True, eq=False, repr=False)
 class EnsembleResult:
     """Per-realisation statistics of a Monte Carlo ensemble (:func:`ensemble`).
@@ -246,11 +253,14 @@ class EnsembleResult:
         False for the failed realisations.
     band_centres : ndarray, (bands,)
         Nominal one-third-octave band centres, Hz: the bands
-        ``wheelrail.third_octave(x[settle:], dt)`` reports.
+        ``wheelrail.third_octave(x[band_start:], dt)`` reports.
     band_levels : dict of str to ndarray (n, bands)
         Band levels of ``vertical_force``, ``lateral_force`` (dB re 1 N), ``rail_vertical`` and
-        ``rail_lateral`` (dB re 1 um), exactly as ``wheelrail.third_octave(x[settle:], dt,
+        ``rail_lateral`` (dB re 1 um), exactly as ``wheelrail.third_octave(x[band_start:], dt,
         window=window)`` computes them (``window="hann"`` by default; ``None``: rectangular).
+        The analysed record is the last :func:`wheelrail.spectra.fft_length` ``(m)`` of the
+        ``m`` samples after ``settle`` (:attr:`band_start`; a fast FFT length: for the paper
+        case 50,000 of 50,001); the statistics use all ``m``.
     window : str or None
         The window of the band analysis.
     failed : tuple of FailedRealisation
@@ -303,6 +313,12 @@ class EnsembleResult:
     def samples(self) -> int:
         """Samples per realisation (``round(duration / dt) + 1``)."""
         return self._samples
+
+    @property
+    def band_start(self) -> int:
+        """First sample of the band analysis: the last ``fft_length(m)`` of the ``m`` samples
+        from ``settle_index(settle, dt)`` on (:func:`wheelrail.spectra.fft_length`)."""
+        return _band_start(self._samples, settle_index(self.settle, self.dt))
 
     def seed_of(self, i: int) -> np.random.SeedSequence:
         """The seed of realisation ``i`` (:func:`realisation_seed`)."""
@@ -581,7 +597,7 @@ def ensemble(
         that does not start at zero, and the start-up transient is skipped.
     window : {"hann", "rectangular", None}
         Window of the band analysis: ``"hann"`` (the default; Figure 11's, and what
-        ``third_octave(x[settle:], dt, window="hann")`` gives) or ``None`` for the record as it
+        ``third_octave(x[band_start:], dt, window="hann")`` gives) or ``None`` for the record as it
         is (``"rectangular"``, or None; leaks badly on these non-periodic records, see
         ``docs/reproduce.md``).
 
@@ -599,9 +615,12 @@ def ensemble(
 
     Notes
     -----
-    Band levels are those of ``wheelrail.third_octave(x[settle:], dt, window=...)`` (the
+    Band levels are those of ``wheelrail.third_octave(x[band_start:], dt, window=...)`` (the
     default band range for that length: from the lowest band at least one FFT line wide up to
-    the highest band below Nyquist), to within 1e-6 dB. Equations: section 5 for the
+    the highest band below Nyquist), to within 1e-6 dB: the analysed record is the last
+    ``N = wheelrail.spectra.fft_length(m)`` of the ``m`` samples after ``settle`` (N = 2^a 3^b
+    5^c, a fast FFT; 50,000 of the paper case's 50,001), ``result.band_start = samples - N``.
+    The statistics use all ``m`` samples. Equations: section 5 for the
     excitation, (5)-(13) for the model.
 
     Examples
@@ -668,7 +687,7 @@ def ensemble(
             f"duration), got {settle!r} s",
         )
     try:
-        n_lo, n_hi = spectra._band_range(length, dt)
+        n_lo, n_hi = spectra._band_range(spectra.fft_length(length), dt)
     except validation.InputError as exc:
         raise validation.error(
             "duration",

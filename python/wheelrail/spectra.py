@@ -32,6 +32,7 @@ __all__ = [
     "band_edges",
     "band_number",
     "exact_centre",
+    "fft_length",
     "nominal_centre",
     "third_octave",
     "WINDOWS",
@@ -187,6 +188,44 @@ def nominal_centre(n):
 
 #: Windows :func:`third_octave` accepts.
 WINDOWS = ("rectangular", "hann")
+
+
+def fft_length(n):
+    """The largest length ``N <= n`` of the form ``2^a 3^b 5^c`` (an ensemble's analysed record).
+
+    :func:`wheelrail.ensemble` (and :func:`wheelrail.sweep`) analyse the last ``fft_length(m)``
+    of the ``m`` samples after ``settle`` in bands, so that the kernel's FFT is a fast
+    mixed-radix one: ``third_octave(x[settle:][-fft_length(m):], dt, window="hann")`` is what
+    they report.  The paper case's 50,001 samples (0.11 s - 10 ms at 2 us; 3 x 7 x 2381, 2381
+    prime) become 50,000 = 2^4 5^5: one sample less, and half the cost of the transform.
+
+    Parameters
+    ----------
+    n : int
+        Number of samples available (>= 1).
+
+    Returns
+    -------
+    int
+        The largest 5-smooth integer not above ``n``.
+
+    Examples
+    --------
+    >>> fft_length(50001), fft_length(7501), fft_length(1024)
+    (50000, 7500, 1024)
+    """
+    n = validation.integer("n", n, minimum=1)
+    best, p2 = 1, 1
+    while p2 <= n:
+        p3 = p2
+        while p3 <= n:
+            p5 = p3
+            while p5 <= n:
+                best = max(best, p5)
+                p5 *= 5
+            p3 *= 3
+        p2 *= 2
+    return int(best)
 
 
 def _band_range(size, dt, fmin=None, fmax=None):

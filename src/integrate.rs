@@ -8,7 +8,9 @@
 
 use nalgebra::Complex;
 
-use crate::error::{positive, try_zeroed, Error, Result};
+use std::mem::MaybeUninit;
+
+use crate::error::{positive, try_with_capacity, try_zeroed, Error, Result};
 use crate::model::{Dynamics, Model, Sample, MECH_STATES};
 use crate::simd::F4;
 use crate::statistics::{summarise, Statistics, Summary, Windowed};
@@ -344,7 +346,9 @@ impl Recording {
 /// The float series live in one allocation, one row per kept series in [`SERIES`] order: a
 /// caller that runs simulations in a loop then gets the same block back from the allocator each
 /// time, instead of fresh ones whose pages the kernel must fault in (measured ~1 ms of a
-/// 6 ms paper-case run on this machine).
+/// 6 ms paper-case run on this machine). The block is not zeroed (0.1-0.2 ms for the 4.8 MB of
+/// the paper case): the samples are stored in order, and only the stored ones are ever read
+/// (`filled`; [`Series::into_parts`] zeroes what a failed run left unwritten).
 #[derive(Debug, Clone, Default)]
 pub struct Series {
     n: usize,
@@ -353,7 +357,9 @@ pub struct Series {
     full: bool,
     /// `row_of[k]`: the row of [`SERIES`]`[k]` in `rows`, or `usize::MAX` if it is not kept.
     row_of: [usize; SERIES.len()],
-    rows: Vec<f64>,
+    /// Samples `0..filled` of every kept row are written (in order; the rest is uninitialised).
+    filled: usize,
+    rows: Vec<MaybeUninit<f64>>,
     /// f_v > 0 (empty if not kept).
     pub in_contact: Vec<bool>,
 }
@@ -401,7 +407,12 @@ impl Series {
             next: 0,
             full: rec.is_full(),
             row_of,
-            rows: try_zeroed(len, "the output series")?,
+            filled: 0,
+            rows: {
+                let mut rows = try_with_capacity(len, "the output series")?;
+                rows.resize(len, MaybeUninit::uninit());
+                rows
+            },
             in_contact: try_zeroed(if rec.in_contact { m } else { 0 }, "the in_contact series")?,
         })
     }
@@ -429,7 +440,13 @@ impl Series {
     /// Series `k` of [`SERIES`] (empty if it is not kept).
     pub fn row(&self, k: usize) -> &[f64] {
         match self.row_of.get(k) {
-            Some(&r) if r != usize::MAX => &self.rows[r * self.n..(r + 1) * self.n],
+            Some(&r) if r != usize::MAX => {
+                let row = &self.rows[r * self.n..r * self.n + self.filled];
+                // SAFETY: samples 0..filled of every kept row have been written (`filled` only
+                // grows after a sample is stored in all of them), and MaybeUninit<f64> has the
+                // layout of f64.
+                unsafe { &*(row as *const [MaybeUninit<f64>] as *const [f64]) }
+            }
             _ => &[],
         }
     }
@@ -465,7 +482,20 @@ impl Series {
         let kept = (0..SERIES.len())
             .filter(|k| self.row_of[*k] != usize::MAX)
             .collect();
-        (self.rows, kept, self.in_contact)
+        let mut rows = self.rows;
+        if self.filled < self.n {
+            // A run that stopped early: the samples it did not reach read as zero.
+            for r in rows.chunks_mut(self.n.max(1)) {
+                r[self.filled..].fill(MaybeUninit::new(0.0));
+            }
+        }
+        let mut rows = std::mem::ManuallyDrop::new(rows);
+        let (ptr, len, cap) = (rows.as_mut_ptr(), rows.len(), rows.capacity());
+        // SAFETY: every element is initialised (written by the run or just above), and
+        // MaybeUninit<f64> has the size and alignment of f64, so the allocation is a valid
+        // Vec<f64> of the same length and capacity; `rows` is not dropped.
+        let rows = unsafe { Vec::from_raw_parts(ptr.cast::<f64>(), len, cap) };
+        (rows, kept, self.in_contact)
     }
 
     /// Store sample `i` (a kept one) of a decimated or partial recording. Out of line: it runs
@@ -473,18 +503,23 @@ impl Series {
     #[inline(never)]
     fn store_selected(&mut self, s: &Sample) {
         let j = self.next / self.every;
+        // In order only (`filled`): sample j is the next one of every kept row.
+        if j != self.filled || j >= self.n {
+            return;
+        }
         let values = [
             s.fv, s.fl, s.flw, s.xw, s.xr, s.yw, s.yr, s.theta, s.ym, s.xwc, s.ywc,
         ];
         for (r, v) in self.row_of.iter().zip(values) {
             if *r != usize::MAX {
-                self.rows[r * self.n + j] = v;
+                self.rows[r * self.n + j] = MaybeUninit::new(v);
             }
         }
         if let Some(c) = self.in_contact.get_mut(j) {
             *c = s.fv > 0.0;
         }
         self.next += self.every;
+        self.filled = j + 1;
     }
 }
 
@@ -506,24 +541,26 @@ impl Observer for Selected<'_> {
 impl Observer for Series {
     #[inline(always)]
     fn observe(&mut self, i: usize, s: &Sample) {
-        if !self.full {
+        // Samples are stored in order only (what `filled` relies on; a run observes 0, 1, ...).
+        if !self.full || i != self.filled {
             return;
         }
         // Plain stores (no loop over an array of values): this is inlined into the AVX2 step
         // loop, where an out-of-line iterator adapter would run without AVX2.
         let (n, r) = (self.n, &mut self.rows);
-        r[i] = s.fv;
-        r[n + i] = s.fl;
-        r[2 * n + i] = s.flw;
-        r[3 * n + i] = s.xw;
-        r[4 * n + i] = s.xr;
-        r[5 * n + i] = s.yw;
-        r[6 * n + i] = s.yr;
-        r[7 * n + i] = s.theta;
-        r[8 * n + i] = s.ym;
-        r[9 * n + i] = s.xwc;
-        r[10 * n + i] = s.ywc;
+        r[i] = MaybeUninit::new(s.fv);
+        r[n + i] = MaybeUninit::new(s.fl);
+        r[2 * n + i] = MaybeUninit::new(s.flw);
+        r[3 * n + i] = MaybeUninit::new(s.xw);
+        r[4 * n + i] = MaybeUninit::new(s.xr);
+        r[5 * n + i] = MaybeUninit::new(s.yw);
+        r[6 * n + i] = MaybeUninit::new(s.yr);
+        r[7 * n + i] = MaybeUninit::new(s.theta);
+        r[8 * n + i] = MaybeUninit::new(s.ym);
+        r[9 * n + i] = MaybeUninit::new(s.xwc);
+        r[10 * n + i] = MaybeUninit::new(s.ywc);
         self.in_contact[i] = s.fv > 0.0;
+        self.filled = i + 1;
     }
 }
 

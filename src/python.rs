@@ -22,6 +22,7 @@ use crate::synth::Synthesiser;
 use crate::tf::TransferFunction;
 use crate::track::{Realisation, TrackModel};
 use crate::wheel::WheelModes;
+use std::sync::{Mutex, PoisonError};
 
 pyo3::create_exception!(
     wheelrail,
@@ -279,6 +280,72 @@ impl Params {
     fn model(&self) -> Result<Model, Error> {
         Model::new(&self.track, &self.wheel, &self.contact, &self.op)
     }
+
+    /// Every parameter as bits (lengths before each list, enums by index): two parameter sets
+    /// with the same key build the same model, bit for bit (signed zeros and NaN payloads
+    /// included, which `==` on f64 would confuse).
+    fn key(&self) -> Vec<u64> {
+        let mut k = Vec::with_capacity(128);
+        let list = |k: &mut Vec<u64>, v: &[f64]| {
+            k.push(v.len() as u64);
+            k.extend(v.iter().map(|x| x.to_bits()));
+        };
+        let t = &self.track;
+        for tf in [&t.vertical, &t.lateral, &t.cross, &t.torsional] {
+            list(&mut k, &tf.num);
+            list(&mut k, &tf.den);
+        }
+        k.push(t.realisation as u64);
+        let w = &self.wheel;
+        list(&mut k, &[w.vertical_mass, w.lateral_mass]);
+        let m = &w.modes;
+        for v in [
+            &m.frequencies,
+            &m.damping,
+            &m.modal_mass,
+            &m.vertical,
+            &m.lateral,
+        ] {
+            list(&mut k, v);
+        }
+        let c = &self.contact;
+        list(
+            &mut k,
+            &[
+                c.hertz_constant,
+                c.youngs_modulus,
+                c.poisson_ratio,
+                c.head_height,
+                c.small_mass,
+                c.lateral_stiffness_ratio,
+                c.creep_coefficient,
+                c.wheel_radius,
+            ],
+        );
+        k.push(c.creep_law as u64);
+        let o = &self.op;
+        list(&mut k, &[o.load, o.offset, o.speed]);
+        k.push(u64::from(o.lateral));
+        k
+    }
+
+    /// [`Params::model`], reusing the model of the previous call when the parameters are the
+    /// same bits: a loop of `simulate()` calls of one model (the usual study) then skips the
+    /// track's realisation, whose eigen-decomposition of the four transfer functions costs
+    /// ~0.11 ms (2 % of a paper-case run). A clone of the cached model is exactly the model
+    /// `Model::new` builds again (the construction is deterministic).
+    fn model_cached(&self) -> Result<Model, Error> {
+        static LAST: Mutex<Option<(Vec<u64>, Model)>> = Mutex::new(None);
+        let key = self.key();
+        if let Some((k, m)) = LAST.lock().unwrap_or_else(PoisonError::into_inner).as_ref() {
+            if *k == key {
+                return Ok(m.clone());
+            }
+        }
+        let model = self.model()?;
+        *LAST.lock().unwrap_or_else(PoisonError::into_inner) = Some((key, model.clone()));
+        Ok(model)
+    }
 }
 
 /// Run the kernel; returns a dict of numpy arrays, the kept outputs (all, or `outputs`) at every
@@ -322,7 +389,7 @@ fn simulate<'py>(
     let full = rec.is_full();
     let (series, summary) = py
         .detach(move || {
-            params.model().and_then(|m| {
+            params.model_cached().and_then(|m| {
                 if full {
                     m.simulate(r, dt, &opts).map(|s| (s, None))
                 } else {

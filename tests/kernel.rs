@@ -515,3 +515,36 @@ fn closed_form_modal_step_is_the_plain_rk4_step() {
         }
     }
 }
+
+#[test]
+fn a_run_that_fails_keeps_only_the_samples_it_reached() {
+    // The output block is not zeroed before the run: a diverging run must expose the samples it
+    // stored (each series the same length), and its block reads as zero beyond them.
+    let m = model(Realisation::Modal, Operating::default());
+    let dt = 2e-6;
+    let mut r = vec![0.0; 2001];
+    r[1000..].fill(-5e-3); // a 5 mm step up: an impact far beyond the runaway limit
+    let mut series = Series::with_len(r.len());
+    let mut ws = Workspace::new(&m);
+    let err = m
+        .run(&r, dt, &RunOptions::default(), &mut ws, &mut series)
+        .unwrap_err();
+    let Error::Diverged { step, .. } = err else {
+        panic!("expected divergence, got {err:?}")
+    };
+    assert!((1000..2000).contains(&step), "{step}");
+    // Samples 0 ..= step - 1 were stored (the guard refuses sample `step` before recording it).
+    assert_eq!(series.vertical_force().len(), step);
+    assert_eq!(series.rail_lateral().len(), step);
+    assert!(series.vertical_force().iter().all(|f| f.is_finite()));
+    let n = series.len();
+    let (rows, kept, _) = series.into_parts();
+    assert_eq!((rows.len(), kept.len()), (11 * n, 11));
+    for row in rows.chunks(n) {
+        assert!(row[step..].iter().all(|v| *v == 0.0));
+    }
+    // A complete run fills every sample of every row.
+    let ok = run(&m, &roughness(3001, dt, 3e-6), dt);
+    assert_eq!(ok.vertical_force().len(), 3001);
+    assert_eq!(ok.wheel_contact_lateral().len(), 3001);
+}

@@ -11,9 +11,12 @@ equations in one process:
   contact inlined, stage buffers preallocated;
 * ``scipy.integrate.solve_ivp`` (RK45, adaptive) on a shorter span (it is far slower).
 
-Prints min / median / max wall time per run, ns per RK4 step, and the ratios.  Targets (issue 2):
-<= 10 ms per run (~180 ns per step), >= 2x faster than numba, Python call overhead <= 5 % of the
-kernel time.  Run: ``python benches/bench_simulate.py [--repeats 30]``.
+Prints min / median / max wall time per run, ns per RK4 step, and the ratios, and the fraction of
+the compute bound: the floating-point operations of one step of the paper case (counted from the
+kernel's loops below) against the core's peak (AVX2 FMA: 16 double flops per cycle, at the clock
+/proc/cpuinfo reports).  Targets: issue 2, <= 10 ms per run (~180 ns per step), >= 2x faster than
+numba, Python call overhead <= 5 % of the kernel time; issue 15, <= 5 ms per run (>= 3x numba).
+Run: ``python benches/bench_simulate.py [--repeats 30]``.
 """
 
 from __future__ import annotations
@@ -29,6 +32,11 @@ import wheelrail as wr
 DT = 2e-6
 DURATION = 0.11
 
+#: The clock of the timed rows: thread CPU time by default (both implementations run on the
+#: calling thread: numba's compiled loop, and the kernel with the GIL released), which a busy
+#: shared machine disturbs far less than wall time; ``--wall`` switches to ``perf_counter``.
+clock = time.thread_time
+
 
 def stats(times):
     return min(times), statistics.median(times), max(times)
@@ -37,9 +45,9 @@ def stats(times):
 def timeit(fn, repeats):
     out = []
     for _ in range(repeats):
-        t0 = time.perf_counter()
+        t0 = clock()
         fn()
-        out.append(time.perf_counter() - t0)
+        out.append(clock() - t0)
     return stats(out)
 
 
@@ -158,6 +166,47 @@ def build_numba():
     return simulate_numba
 
 
+def step_flops(track):
+    """Floating-point operations of one RK4 step of the kernel's modal loop (src/integrate.rs,
+    ``run_modal_with``; src/track/modal.rs, ``ModalStep``), rigid wheel, lateral on.
+
+    Returns (executed, useful): the pass runs over chunks of four modes, each block starting a new
+    chunk, and its padding lanes compute like the others; ``useful`` leaves them out.
+    """
+    blocks = (track.vertical, track.lateral, track.cross, track.cross, track.torsional)
+    modes = []
+    for tf in blocks:
+        poles = np.roots(np.concatenate(([1.0], tf.a[1:])))
+        real = int(np.sum(np.abs(poles.imag) <= 1e-10 * np.abs(poles)))
+        modes.append(real + (poles.size - real) // 2)
+    chunks = sum(-(-m // 4) for m in modes)
+    # Per chunk and lane: z <- R z + G e (gu: 4 mul + 3 add, gw: 3 + 2, nu and nv: 2 + 2 each)
+    # and the four stage sums of the next outputs (4 x (2 mul + 2 add)): 36.
+    per_lane = 36
+    # Scalar part per step: 4 contact evaluations (d: 2, sqrt, f_v: 2, k_T, c, f_l: 2, f'_l: 2 =
+    # 12) and wheel/small-mass derivatives (5); 3 stage arguments and 2 accumulations of the six
+    # mechanical states (12 each) and the final update (18); the stage outputs of stages 2-4
+    # (8 per earlier stage: 8 + 16 + 24); the next step's outputs (x_r, y_r: 4 lanes x 4 stages
+    # x 2 x (2 mul + 1 add) + 3 adds per lane and signal, about 128; theta_r 16); the reduction
+    # of the sums (3 x 12 + 16); the stage inputs f_t (12); the guard (about 17); r(t + dt/2): 2.
+    scalar = 4 * (12 + 5) + 3 * 12 + 2 * 12 + 18 + 48 + 128 + 16 + 52 + 12 + 17 + 2
+    executed = chunks * 4 * per_lane + scalar
+    useful = sum(modes) * per_lane + scalar
+    return executed, useful, chunks, sum(modes)
+
+
+def cpu_mhz():
+    """The clock /proc/cpuinfo reports (MHz; None where there is none)."""
+    try:
+        with open("/proc/cpuinfo") as f:
+            for line in f:
+                if line.lower().startswith("cpu mhz"):
+                    return float(line.split(":")[1])
+    except OSError:
+        pass
+    return None
+
+
 def solve_ivp_rhs():
     """The same model as a scipy right-hand side (dense block matrices, roughness interpolated)."""
     c = wr.paper.CONTACT
@@ -177,7 +226,11 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawTextHelpFormatter)
     ap.add_argument("--repeats", type=int, default=30)
     ap.add_argument("--ivp-span", type=float, default=0.0005, help="solve_ivp span, s")
+    ap.add_argument("--wall", action="store_true", help="time wall clock, not thread CPU time")
     args = ap.parse_args()
+    global clock
+    clock = time.perf_counter if args.wall else time.thread_time
+    print(f"timing: {'wall clock' if args.wall else 'thread CPU time'}")
 
     r = wr.generate(wr.CORRUGATED_140, DT, DURATION, seed=1, fade_in=0.005)
     steps = r.size - 1
@@ -208,9 +261,9 @@ def main():
     times = [[] for _ in impls]
     for _ in range(args.repeats):
         for k, (_, fn) in enumerate(impls):
-            t0 = time.perf_counter()
+            t0 = clock()
             fn()
-            times[k].append(time.perf_counter() - t0)
+            times[k].append(clock() - t0)
     rows = [(name, stats(t)) for (name, _), t in zip(impls, times)]
 
     # The same call keeping every result alive (as a notebook that stores its runs does): each
@@ -246,6 +299,12 @@ def main():
         # running the same companion-form equations with plain RK4 stages).
         med = {name: m for name, (_, m, _) in rows}
         numba = med["numba RK4 (companion, eq. 3)"]
+        lo = {name: t[0] for name, t in rows}
+        print(
+            f"numba / wheelrail (modal) by the minima: "
+            f"{lo['numba RK4 (companion, eq. 3)'] / lo['wheelrail.simulate (modal)']:.2f}x "
+            "(issue 15's target: >= 3x, simulate() <= 5 ms)"
+        )
         print(
             f"numba / wheelrail: {numba / med['wheelrail.simulate (modal)']:.2f}x with "
             f"wheelrail's default (modal closed-form step), "
@@ -257,6 +316,23 @@ def main():
         f"per-call fixed cost (2-sample run): min {lo * 1e6:.0f} us, median {med * 1e6:.0f} us, "
         f"max {hi * 1e6:.0f} us = {100 * med / base:.1f} % of the paper-case run"
     )
+    # The compute bound: one step's flops at 16 double flops per cycle (two 4-wide FMA units;
+    # an FMA counted as two flops) and the reported clock.
+    executed, useful, chunks, modes = step_flops(wr.TrackModel.paper())
+    mhz = cpu_mhz()
+    print(
+        f"flops per step (modal, rigid wheel): {executed} executed ({chunks} chunks of 4 lanes "
+        f"for {modes} modes), {useful} without the padding lanes"
+    )
+    if mhz:
+        bound = executed / (16.0 * mhz * 1e6)
+        step = base / steps
+        print(
+            f"compute bound at {mhz:.0f} MHz x 16 flops/cycle: {bound * 1e9:.1f} ns per step; "
+            f"wheelrail.simulate (modal, median, whole call) {step * 1e9:.1f} ns per step = "
+            f"{100 * bound / step:.0f} % of it ({100 * useful / executed * bound / step:.0f} % "
+            "counting useful flops only)"
+        )
 
     # solve_ivp on a short span, extrapolated per simulated second.
     from scipy.integrate import solve_ivp

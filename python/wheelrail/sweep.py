@@ -339,7 +339,9 @@ class SweepResult:
         The statistics of :class:`wheelrail.EnsembleResult` by the same names (NaN, or -1 for
         ``contact_loss_events``, where a realisation failed), and ``ok``.
     band_levels : dict of str to ndarray (*shape, n, bands)
-        One-third-octave band levels, dB, by output (``vertical_force``, ...).
+        One-third-octave band levels, dB, by output (``vertical_force``, ...), as
+        :attr:`wheelrail.EnsembleResult.band_levels` (over the last
+        :func:`wheelrail.spectra.fft_length` samples after ``settle``: ``band_start``).
     band_centres : ndarray
         Nominal band centres, Hz.
     failed : tuple of SweepFailure

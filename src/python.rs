@@ -292,6 +292,9 @@ impl Params {
         };
         let t = &self.track;
         for tf in [&t.vertical, &t.lateral, &t.cross, &t.torsional] {
+            // (the name is in the model's error messages)
+            k.push(tf.name.len() as u64);
+            k.extend(tf.name.bytes().map(u64::from));
             list(&mut k, &tf.num);
             list(&mut k, &tf.den);
         }

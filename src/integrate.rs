@@ -23,7 +23,7 @@ pub fn rk4_amplification(z: Complex<f64>) -> f64 {
 
 /// Largest tau with |R(lambda tau)| <= 1 along the ray from the origin (bisection; the RK4
 /// stability region is star-shaped about 0 in the left half-plane).
-fn rk4_limit(lambda: Complex<f64>) -> f64 {
+pub(crate) fn rk4_limit(lambda: Complex<f64>) -> f64 {
     let mag = lambda.norm();
     if mag == 0.0 {
         return f64::INFINITY;
@@ -90,7 +90,7 @@ pub fn stability_limit(model: &Model) -> Result<(f64, Complex<f64>)> {
 
 /// x + h k for the wheel and small-mass states (one RK4 stage argument).
 #[inline(always)]
-fn stage_arg(x: &[f64], h: f64, k: &[f64; MECH_STATES]) -> [f64; MECH_STATES] {
+pub(crate) fn stage_arg(x: &[f64], h: f64, k: &[f64; MECH_STATES]) -> [f64; MECH_STATES] {
     let mut z = [0.0; MECH_STATES];
     for ((zj, xj), kj) in z.iter_mut().zip(x).zip(k) {
         *zj = xj + h * kj;
@@ -100,7 +100,7 @@ fn stage_arg(x: &[f64], h: f64, k: &[f64; MECH_STATES]) -> [f64; MECH_STATES] {
 
 /// acc += w k.
 #[inline(always)]
-fn accumulate(acc: &mut [f64; MECH_STATES], w: f64, k: &[f64; MECH_STATES]) {
+pub(crate) fn accumulate(acc: &mut [f64; MECH_STATES], w: f64, k: &[f64; MECH_STATES]) {
     for (a, kj) in acc.iter_mut().zip(k) {
         *a += w * kj;
     }
@@ -111,7 +111,7 @@ fn accumulate(acc: &mut [f64; MECH_STATES], w: f64, k: &[f64; MECH_STATES]) {
 /// [`Flexible`] steps the wheel's modes in closed form ([`WheelStep`]) with the same deferred
 /// pass as the modal track: the stage outputs of step i are known at its start, and the pass that
 /// advances the modes to z_i runs during step i, in [`PIECES`] pieces between its stages.
-trait WheelPart<S: F4> {
+pub(crate) trait WheelPart<S: F4> {
     /// At the start of a run, from the modes' state `q`.
     fn begin(&mut self, q: &[f64]);
     /// The sample of stage `k` (0-based) from the track's contact-point outputs, the wheel and
@@ -138,7 +138,7 @@ trait WheelPart<S: F4> {
 }
 
 /// The paper's rigid wheel: no modes.
-struct Rigid;
+pub(crate) struct Rigid;
 
 impl<S: F4> WheelPart<S> for Rigid {
     #[inline(always)]
@@ -167,7 +167,7 @@ impl<S: F4> WheelPart<S> for Rigid {
 }
 
 /// The flexible wheel's modes in a step loop.
-struct Flexible<'a, S> {
+pub(crate) struct Flexible<'a, S> {
     step: &'a WheelStep,
     /// The current step's force-free stage outputs, and D of the state the pending pass gives.
     y: WheelOutputs,
@@ -187,7 +187,7 @@ struct Flexible<'a, S> {
 const PIECES: usize = 2;
 
 impl<'a, S: F4> Flexible<'a, S> {
-    fn new(step: &'a WheelStep) -> Self {
+    pub(crate) fn new(step: &'a WheelStep) -> Self {
         let nc = step.chunks();
         Flexible {
             step,
@@ -350,7 +350,7 @@ pub struct Series {
     n: usize,
     every: usize,
     next: usize,
-    full: bool,
+    pub(crate) full: bool,
     /// `row_of[k]`: the row of [`SERIES`]`[k]` in `rows`, or `usize::MAX` if it is not kept.
     row_of: [usize; SERIES.len()],
     rows: Vec<f64>,
@@ -489,7 +489,7 @@ impl Series {
 }
 
 /// The observer of a partial recording (some series, or every k-th sample) into a [`Series`].
-struct Selected<'a>(&'a mut Series);
+pub(crate) struct Selected<'a>(pub(crate) &'a mut Series);
 
 impl Observer for Selected<'_> {
     #[inline(always)]
@@ -970,7 +970,7 @@ impl Model {
     /// Divergence checks on one sample: non-finite outputs, runaway forces, and the small-mass
     /// mode (the stiffest, growing with f_v^(2/3)) leaving the RK4 stability region.
     #[inline(always)]
-    fn guard(&self, s: &Sample, i: usize, dt: f64, limit: f64) -> Result<()> {
+    pub(crate) fn guard(&self, s: &Sample, i: usize, dt: f64, limit: f64) -> Result<()> {
         let sum = s.fv + s.fl + s.flw + s.xw + s.xr + s.yw + s.yr + s.ym + s.xwc + s.ywc;
         if !sum.is_finite() || s.fv > limit || s.fl.abs() > limit || s.flw.abs() > limit {
             return Err(Error::Diverged {

@@ -20,6 +20,7 @@ pub mod ensemble;
 pub mod error;
 pub mod integrate;
 pub mod model;
+pub mod moving;
 pub mod paper;
 pub(crate) mod simd;
 pub mod statistics;

@@ -129,6 +129,26 @@ fn chunks_mut(x: &mut [f64]) -> &mut [ChunkState] {
 impl ModalTrack {
     /// Realise `track` for offset delta and half head height h/2.
     pub fn new(track: &TrackModel, delta: f64, half_h: f64) -> Result<ModalTrack> {
+        Self::with_blocks(track, delta, half_h, [true; 5])
+    }
+
+    /// The four blocks LL, LT, TL, TT without the vertical block V: the lateral and torsional
+    /// track beside a vertical track of another kind (`crate::moving`, the moving contact on
+    /// discrete supports). x_r is then delta theta_r only (eq. 9a without H_v's term).
+    pub(crate) fn without_vertical(
+        track: &TrackModel,
+        delta: f64,
+        half_h: f64,
+    ) -> Result<ModalTrack> {
+        Self::with_blocks(track, delta, half_h, [false, true, true, true, true])
+    }
+
+    fn with_blocks(
+        track: &TrackModel,
+        delta: f64,
+        half_h: f64,
+        keep: [bool; 5],
+    ) -> Result<ModalTrack> {
         let blocks = track.blocks(Realisation::Modal)?;
         let w = Weights::new(delta, half_h);
         // Per mode: sig, om, gv, gl, the weights on u and v in x_r, y_r, theta_r, then in the
@@ -138,6 +158,9 @@ impl ModalTrack {
         let mut modes: Vec<[f64; 12]> = Vec::new();
         let mut block_of: Vec<usize> = Vec::new();
         for (k, blk) in blocks.iter().enumerate() {
+            if !keep[k] {
+                continue;
+            }
             let Block::Modal {
                 rp,
                 rr,

@@ -1,0 +1,354 @@
+//! Tests of the moving-contact rail ([`super::MovingTrack`]) against independent references:
+//! the analytic modal solution of a simply supported beam under a moving constant force (Fryba,
+//! *Vibration of Solids and Structures under Moving Loads*, 1972, ch. 1), the matrix exponential
+//! of the modal system at V = 0, and plain RK4 on the modal equations written out directly.
+
+use super::*;
+use std::f64::consts::PI;
+
+/// A simply supported Euler-Bernoulli beam, length `l`, EI, mu (kg/m), in `n_el` Hermite
+/// elements (phi_e = 0), its first `n_modes` modes sin(j pi x / l) mass-normalised, with modal
+/// damping ratio `zeta`, as first-order modes: lambda = -zeta w + i w_d, shapes psi Phi_j with
+/// psi = 1 / sqrt(lambda - conj(lambda)) (so that the pair sums to 1 / (s^2 + 2 zeta w s + w^2)).
+struct Beam {
+    l: f64,
+    mu: f64,
+    omega: Vec<f64>,
+    zeta: f64,
+    modes: RailModes,
+}
+
+fn beam(n_el: usize, n_modes: usize, zeta: f64) -> Beam {
+    let (l, ei, mu) = (10.0, 6.4e6, 60.0);
+    let node_x: Vec<f64> = (0..=n_el).map(|i| l * i as f64 / n_el as f64).collect();
+    let n = node_x.len();
+    let amp = (2.0 / (mu * l)).sqrt();
+    let mut lam = Vec::new();
+    let mut omega = Vec::new();
+    let mut psi = Vec::new();
+    for j in 1..=n_modes {
+        let k = j as f64 * PI / l;
+        let w = k * k * (ei / mu).sqrt();
+        let wd = w * (1.0 - zeta * zeta).sqrt();
+        let la = Complex64::new(-zeta * w, wd);
+        lam.push(la);
+        omega.push(w);
+        psi.push(1.0 / (la - la.conj()).sqrt());
+    }
+    let m = n_modes;
+    let mut shapes = vec![Complex64::new(0.0, 0.0); 2 * n * m];
+    for (i, x) in node_x.iter().enumerate() {
+        for j in 0..m {
+            let k = (j + 1) as f64 * PI / l;
+            shapes[2 * i * m + j] = psi[j] * amp * (k * x).sin();
+            shapes[(2 * i + 1) * m + j] = psi[j] * amp * k * (k * x).cos();
+        }
+    }
+    Beam {
+        l,
+        mu,
+        omega,
+        zeta,
+        modes: RailModes {
+            lam,
+            weight: vec![2.0; m],
+            shapes,
+            node_x,
+            element_phi: vec![0.0; n_el],
+        },
+    }
+}
+
+impl Beam {
+    /// Fryba's modal solution (1972, ch. 1, with viscous modal damping): the deflection under a
+    /// constant force F entering at x = 0 at t = 0 with speed c, evaluated under the force:
+    /// u(ct, t) = sum_j Phi_j(ct) q_j(t), q_j'' + 2 zeta w q_j' + w^2 q_j = Phi_j(ct) F, from rest.
+    fn fryba(&self, force: f64, c: f64, t: f64) -> f64 {
+        let amp = (2.0 / (self.mu * self.l)).sqrt();
+        let mut u = 0.0;
+        for (j, w) in self.omega.iter().enumerate() {
+            let k = (j + 1) as f64 * PI / self.l;
+            let om = k * c; // forcing frequency
+            let fj = amp * force; // q'' + ... = fj sin(om t)
+            let z = self.zeta;
+            // Particular: Im(fj e^(i om t) / (w^2 - om^2 + 2 i z w om)).
+            let hp = fj / Complex64::new(w * w - om * om, 2.0 * z * w * om);
+            let qp = |t: f64| (hp * Complex64::new(0.0, om * t).exp()).im;
+            let vp = |t: f64| (hp * Complex64::new(0.0, om) * Complex64::new(0.0, om * t).exp()).im;
+            // Homogeneous e^(-z w t) (A cos wd t + B sin wd t) cancelling q(0), q'(0).
+            let wd = w * (1.0 - z * z).sqrt();
+            let a = -qp(0.0);
+            let b = (-vp(0.0) + z * w * a) / wd;
+            let q = qp(t) + (-z * w * t).exp() * (a * (wd * t).cos() + b * (wd * t).sin());
+            u += amp * (k * c * t).sin() * q;
+        }
+        u
+    }
+}
+
+#[test]
+fn monomials_are_friedman_kosmatka_shape_functions() {
+    // N_w of F&K 1993 eq. 13, written as in discrete.py's _shape, at a few points.
+    let modes = RailModes {
+        lam: vec![Complex64::new(-1.0, 1.0)],
+        weight: vec![2.0],
+        shapes: vec![Complex64::new(0.0, 0.0); 4],
+        node_x: vec![0.0, 0.0375],
+        element_phi: vec![14.0],
+    };
+    let n = modes.shape_monomials(0);
+    let (le, phi) = (0.0375, 14.0);
+    let c = 1.0 / (1.0 + phi);
+    for xi in [0.0, 0.21, 0.5, 0.93, 1.0] {
+        let (x2, x3) = (xi * xi, xi * xi * xi);
+        let want = [
+            c * (2.0 * x3 - 3.0 * x2 - phi * xi + 1.0 + phi),
+            c * le * (x3 - (2.0 + 0.5 * phi) * x2 + (1.0 + 0.5 * phi) * xi),
+            -c * (2.0 * x3 - 3.0 * x2 - phi * xi),
+            c * le * (x3 - (1.0 - 0.5 * phi) * x2 - 0.5 * phi * xi),
+        ];
+        for a in 0..4 {
+            let got = ((n[a][3] * xi + n[a][2]) * xi + n[a][1]) * xi + n[a][0];
+            // The same polynomial in two orders of evaluation: a few roundings.
+            assert!(
+                (got - want[a]).abs() <= 1e-15,
+                "{a} {xi}: {got} vs {}",
+                want[a]
+            );
+        }
+    }
+}
+
+/// Drive the moving track with a prescribed constant force; returns u(s(t_i), t_i) = Y_1 of
+/// every step, from rest (z = 0).
+fn drive(modes: &RailModes, path: Path, h: f64, steps: usize, force: f64) -> Vec<f64> {
+    let mut mv = MovingTrack::new(modes, path, h, steps).unwrap();
+    let mut z = vec![0.0; mv.len()];
+    let mut out = vec![mv.start(&z, 0)[0]];
+    for i in 0..steps {
+        let y = mv.advance::<wide::f64x4>(&mut z, i, &[force; 4]);
+        out.push(y[0]);
+    }
+    out
+}
+
+#[test]
+fn moving_constant_force_on_a_simply_supported_beam_is_frybas_solution() {
+    // 10 m beam, EI = 6.4 MN m^2, 60 kg/m (a rail), 10 modes (up to 513 Hz), 1 % damping; the
+    // force crosses 90 % of the span at 40 m/s (and at 120 m/s, above the first critical
+    // speed's third: a dynamic response well away from quasi-static).
+    let b = beam(200, 10, 0.01);
+    let force = 1e5;
+    for c in [40.0, 120.0] {
+        let h = 1e-5;
+        let steps = (0.9 * b.l / c / h) as usize;
+        let u = drive(
+            &b.modes,
+            Path {
+                start: 0.0,
+                speed: c,
+            },
+            h,
+            steps,
+            force,
+        );
+        let peak = u.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+        let mut worst: f64 = 0.0;
+        for (i, ui) in u.iter().enumerate().step_by(97) {
+            let t = i as f64 * h;
+            worst = worst.max((ui - b.fryba(force, c, t)).abs());
+        }
+        // Errors: the Hermite interpolation of sin over 0.05 m elements, (k l_e)^4 / 384 ~ 2e-6
+        // of each mode at j = 10, and RK4's phase error (w h)^4 / 120 per radian, ~1e-8 at
+        // w h = 0.03 over the ~800 radians of mode 10: 1e-5 of the peak bounds both by 5x.
+        assert!(
+            worst <= 1e-5 * peak,
+            "c = {c}: error {worst:e} of peak {peak:e}"
+        );
+        // Not trivially small: the dynamic response differs from the static deflection curve.
+        assert!(peak > 1e-4, "{peak}");
+    }
+}
+
+#[test]
+fn fixed_force_at_rest_is_the_matrix_exponential() {
+    // V = 0: each mode is dz/dt = lambda z + phi(s) F, exactly
+    // z(t) = e^(lambda t) (z0 + phi F / lambda) - phi F / lambda (the exponential of the modal
+    // system, diagonal). From a non-zero state with 5 % damping, over 2000 steps.
+    let b = beam(40, 8, 0.05);
+    let s = 3.3;
+    let (h, steps, force) = (2e-5, 2000, -4e4);
+    let mut mv = MovingTrack::new(
+        &b.modes,
+        Path {
+            start: s,
+            speed: 0.0,
+        },
+        h,
+        steps,
+    )
+    .unwrap();
+    let mut z = vec![0.0; mv.len()];
+    let z0: Vec<Complex64> = (0..8)
+        .map(|j| Complex64::new(1e-6 * (j as f64 + 1.0), -2e-6 / (j as f64 + 1.0)))
+        .collect();
+    for (j, v) in z0.iter().enumerate() {
+        z[2 * LANES * (j / LANES) + j % LANES] = v.re;
+        z[2 * LANES * (j / LANES) + LANES + j % LANES] = v.im;
+    }
+    let phi = b.modes.shape_at(s);
+    let exact = |t: f64| -> f64 {
+        (0..8)
+            .map(|j| {
+                let (l, p) = (b.modes.lam[j], phi[j]);
+                let zs = -p * force / l;
+                let zt = (l * t).exp() * (z0[j] - zs) + zs;
+                2.0 * (p * zt).re
+            })
+            .sum()
+    };
+    let mut worst: f64 = 0.0;
+    let mut scale: f64 = 0.0;
+    let y0 = mv.start(&z, 0)[0];
+    let scale0: f64 = (0..8)
+        .map(|j| 2.0 * phi[j].norm() * (z0[j].norm() + (phi[j] * force / b.modes.lam[j]).norm()))
+        .sum();
+    // The same sum (the reference's z0 - z_s + z_s rounds at the static part's size).
+    assert!(
+        (y0 - exact(0.0)).abs() <= 1e-13 * scale0,
+        "{y0:e} vs {:e}",
+        exact(0.0)
+    );
+    for i in 0..steps {
+        let y = mv.advance::<wide::f64x4>(&mut z, i, &[force; 4]);
+        let want = exact((i + 1) as f64 * h);
+        worst = worst.max((y[0] - want).abs());
+        scale = scale.max(want.abs());
+    }
+    // RK4's error per step for |lambda h| <= 0.065 (mode 8 at 2 us... here 2e-5 s x 3.3e3 rad/s)
+    // is |lambda h|^5 / 120 ~ 1e-8 relative, times 2000 steps in the worst (undecayed) case:
+    // 2e-5 of the response.
+    assert!(worst <= 2e-5 * scale, "{worst:e} of {scale:e}");
+}
+
+#[test]
+fn stage_outputs_are_rk4_on_the_modal_equations() {
+    // Plain RK4 on dz_j/dt = lambda_j z_j + phi_j(s(t)) f(t), written out over the whole complex
+    // state with phi_j evaluated from the nodal data by RailModes::shape_at at every stage, against
+    // the kernel's closed form: the stage outputs u_k = Y_k + sum_(i<k) A_ki f_i and the state,
+    // with stage forces that vary arbitrarily, the contact crossing elements (0.25 m) at 900 m/s
+    // (so that some steps straddle a boundary and take the direct A sums).
+    let b = beam(40, 9, 0.03);
+    let (h, steps) = (3e-5, 200);
+    let path = Path {
+        start: 1.1,
+        speed: 900.0,
+    };
+    let mut mv = MovingTrack::new(&b.modes, path, h, steps).unwrap();
+    let m = b.modes.len();
+    let mut z = vec![0.0; mv.len()];
+    let mut zr = vec![Complex64::new(0.0, 0.0); m];
+    for j in 0..m {
+        let v = Complex64::new(1e-6 * (j as f64).cos(), 1e-6 * (j as f64).sin());
+        zr[j] = v;
+        z[2 * LANES * (j / LANES) + j % LANES] = v.re;
+        z[2 * LANES * (j / LANES) + LANES + j % LANES] = v.im;
+    }
+    let out = |s: f64, zz: &[Complex64]| -> f64 {
+        let p = b.modes.shape_at(s);
+        (0..m).map(|j| 2.0 * (p[j] * zz[j]).re).sum()
+    };
+    let mut y = mv.start(&z, 0);
+    let mut crossed = 0;
+    for i in 0..steps {
+        let a = mv.a_terms(i);
+        let f: [f64; 4] =
+            std::array::from_fn(|k| 1e5 * (1.0 + 0.3 * ((7 * i + 3 * k) as f64).sin()));
+        let s = |half: usize| path.start + path.speed * (half as f64 * 0.5 * h);
+        let (s1, sm, s4) = (s(2 * i), s(2 * i + 1), s(2 * i + 2));
+        if b.modes.locate(s1, 0).0 != b.modes.locate(s4, 0).0 {
+            crossed += 1;
+        }
+        // Reference RK4.
+        let (p1, pm, p4) = (
+            b.modes.shape_at(s1),
+            b.modes.shape_at(sm),
+            b.modes.shape_at(s4),
+        );
+        let lam = &b.modes.lam;
+        let k1: Vec<_> = (0..m).map(|j| lam[j] * zr[j] + p1[j] * f[0]).collect();
+        let z2: Vec<_> = (0..m).map(|j| zr[j] + 0.5 * h * k1[j]).collect();
+        let k2: Vec<_> = (0..m).map(|j| lam[j] * z2[j] + pm[j] * f[1]).collect();
+        let z3: Vec<_> = (0..m).map(|j| zr[j] + 0.5 * h * k2[j]).collect();
+        let k3: Vec<_> = (0..m).map(|j| lam[j] * z3[j] + pm[j] * f[2]).collect();
+        let z4: Vec<_> = (0..m).map(|j| zr[j] + h * k3[j]).collect();
+        let k4: Vec<_> = (0..m).map(|j| lam[j] * z4[j] + p4[j] * f[3]).collect();
+        let want = [out(s1, &zr), out(sm, &z2), out(sm, &z3), out(s4, &z4)];
+        for k in 0..4 {
+            let mut u = y[k];
+            for (j, fj) in f.iter().enumerate().take(k) {
+                u += a[k][j] * fj;
+            }
+            // The same arithmetic regrouped (monomials, closed-form coefficients, the A_ki as
+            // quadratic forms in the monomials, whose terms cancel to ~1e-3 of their size):
+            // 1e-10 relative is ~1e6 roundings, far below any physical effect.
+            assert!(
+                (u - want[k]).abs() <= 1e-10 * want[k].abs().max(1e-6),
+                "step {i} stage {k}: {u:e} vs {:e}",
+                want[k]
+            );
+        }
+        for j in 0..m {
+            zr[j] += h / 6.0 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j]);
+        }
+        y = mv.advance::<wide::f64x4>(&mut z, i, &f);
+        for j in 0..m {
+            let got = Complex64::new(
+                z[2 * LANES * (j / LANES) + j % LANES],
+                z[2 * LANES * (j / LANES) + LANES + j % LANES],
+            );
+            assert!(
+                (got - zr[j]).norm() <= 1e-11 * zr[j].norm().max(1e-9),
+                "step {i} mode {j}"
+            );
+        }
+    }
+    // 200 steps x 2.7 cm per step over 0.25 m elements: ~20 boundary steps exercised.
+    assert!(crossed >= 10, "{crossed}");
+}
+
+#[test]
+fn paths_off_the_rail_are_refused() {
+    let b = beam(20, 3, 0.02);
+    let e = MovingTrack::new(
+        &b.modes,
+        Path {
+            start: 9.0,
+            speed: 40.0,
+        },
+        1e-4,
+        1000,
+    )
+    .err()
+    .unwrap();
+    assert!(e.to_string().starts_with("speed:"), "{e}");
+    let e = MovingTrack::new(
+        &b.modes,
+        Path {
+            start: -1.0,
+            speed: 0.0,
+        },
+        1e-4,
+        10,
+    )
+    .err()
+    .unwrap();
+    assert!(e.to_string().starts_with("position:"), "{e}");
+    let mut bad = b.modes.clone();
+    bad.lam[1] = Complex64::new(0.0, 10.0);
+    assert!(bad
+        .validate()
+        .unwrap_err()
+        .to_string()
+        .starts_with("track.modes.lam:"));
+}

@@ -58,7 +58,8 @@ type Lanes = [f64; LANES];
 pub struct RailModes {
     /// lambda_j, rad/s (negative real parts).
     pub lam: Vec<Complex64>,
-    /// w_j: 2 for a conjugate pair represented by one of its eigenvalues, 1 for a real one.
+    /// w_j: 2 for a conjugate pair represented by one of its eigenvalues, +-1 for a real one
+    /// (the sign of its normalisation phi^T (2 lambda M + C) phi with phi real).
     pub weight: Vec<f64>,
     /// Nodal rail (w, theta) of each mode: entry `(2 node + dof) * m + j` (m modes).
     pub shapes: Vec<Complex64>,
@@ -66,6 +67,10 @@ pub struct RailModes {
     pub node_x: Vec<f64>,
     /// Shear parameter 12 EI / (kappa G A l_e^2) of each element (n_nodes - 1).
     pub element_phi: Vec<f64>,
+    /// The static flexibility of the modes not kept, per element on its four DOFs
+    /// [w1, theta1, w2, theta2] (n_nodes - 1 blocks, or none): the contact's series flexibility
+    /// c(s) = N(xi)^T R_e N(xi), m/N.
+    pub residual: Vec<[[f64; 4]; 4]>,
 }
 
 impl RailModes {
@@ -107,11 +112,11 @@ impl RailModes {
             .weight
             .iter()
             .enumerate()
-            .find(|(_, w)| !(w.is_finite() && **w > 0.0))
+            .find(|(_, w)| !(w.is_finite() && **w != 0.0))
         {
             return Err(err(
                 "weight",
-                format!("must be positive, got {w} at index {i}"),
+                format!("must be finite and non-zero, got {w} at index {i}"),
             ));
         }
         let n = self.node_x.len();
@@ -150,6 +155,22 @@ impl RailModes {
             return Err(err(
                 "element_phi",
                 format!("must be finite and >= 0, got {p} at index {i}"),
+            ));
+        }
+        if !(self.residual.is_empty() || self.residual.len() == n - 1) {
+            return Err(err(
+                "residual",
+                format!("has {} blocks for {} elements", self.residual.len(), n - 1),
+            ));
+        }
+        if let Some(i) = self
+            .residual
+            .iter()
+            .position(|b| b.iter().flatten().any(|v| !v.is_finite()))
+        {
+            return Err(err(
+                "residual",
+                format!("must be finite, got a non-finite entry in block {i}"),
             ));
         }
         if self.shapes.len() != 2 * n * m {
@@ -244,6 +265,15 @@ impl RailModes {
             .collect()
     }
 
+    /// The residual flexibility c(s) = N(xi)^T R_e N(xi) at s, m/N (0 without residual blocks).
+    pub fn residual_at(&self, s: f64) -> f64 {
+        if self.residual.is_empty() {
+            return 0.0;
+        }
+        let (e, xi) = self.locate(s, 0);
+        residual_poly(&self.shape_monomials(e), &self.residual[e], xi)
+    }
+
     /// The static flexibility of the kept modes at s: u / f = -sum_j w_j Re(phi_j(s)^2 / lambda_j),
     /// m/N.
     pub fn static_flexibility(&self, s: f64) -> f64 {
@@ -254,6 +284,42 @@ impl RailModes {
             .map(|((p, l), w)| -w * (p * p / l).re)
             .sum()
     }
+}
+
+/// The residual block of an element in the monomials: R_mon = N_mon^T R N_mon, so that
+/// c(xi) = v^T R_mon v with v = (1, xi, xi^2, xi^3).
+fn residual_monomials(n: &[[f64; 4]; 4], r: &[[f64; 4]; 4]) -> [[f64; 4]; 4] {
+    let mut out = [[0.0; 4]; 4];
+    for (p, row) in out.iter_mut().enumerate() {
+        for (q, o) in row.iter_mut().enumerate() {
+            for a in 0..4 {
+                for b in 0..4 {
+                    *o += n[a][p] * r[a][b] * n[b][q];
+                }
+            }
+        }
+    }
+    out
+}
+
+/// v^T M v with v = (1, xi, xi^2, xi^3).
+#[inline(always)]
+fn quad(m: &[[f64; 4]; 4], x: f64, y: f64) -> f64 {
+    let vx = [1.0, x, x * x, x * x * x];
+    let vy = [1.0, y, y * y, y * y * y];
+    let mut s = 0.0;
+    for (vp, row) in vx.iter().zip(m) {
+        let mut t = 0.0;
+        for (vq, mpq) in vy.iter().zip(row) {
+            t += mpq * vq;
+        }
+        s += vp * t;
+    }
+    s
+}
+
+fn residual_poly(n: &[[f64; 4]; 4], r: &[[f64; 4]; 4], xi: f64) -> f64 {
+    quad(&residual_monomials(n, r), xi, xi)
 }
 
 #[inline(always)]
@@ -292,6 +358,15 @@ struct ShapeChunk {
     c: [Lanes; 8],
 }
 
+/// The position-dependent terms of one step: A_ki and the residual flexibility at each stage.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub(crate) struct StepTerms {
+    /// A_ki, stage k from the force of stage i < k (0-based).
+    pub(crate) a: [[f64; 4]; 4],
+    /// c(s_k), m/N.
+    pub(crate) c: [f64; 4],
+}
+
 /// A stage position: element (index into the path's elements) and element coordinate.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 struct Pos {
@@ -311,6 +386,8 @@ pub(crate) struct MovingTrack<'a> {
     shapes: Vec<ShapeChunk>,
     /// Per element on the path, M^(r)_pq = sum_j w_j Re(a_j^r c_jp c_jq), r = 0, 1, 2.
     mats: Vec<[[[f64; 4]; 4]; 3]>,
+    /// Per element on the path, the residual flexibility in the monomials (empty: none).
+    res: Vec<[[f64; 4]; 4]>,
     /// First element of the path.
     e_lo: usize,
     /// The element cursor (global index) of the pass's first position.
@@ -380,8 +457,12 @@ impl<'a> MovingTrack<'a> {
         let n_el = e_hi - e_lo + 1;
         let mut shapes = vec![ShapeChunk::default(); n_el * nc];
         let mut mats = vec![[[[0.0; 4]; 4]; 3]; n_el];
+        let mut res = Vec::new();
         for (k, e) in (e_lo..=e_hi).enumerate() {
             let n = modes.shape_monomials(e);
+            if !modes.residual.is_empty() {
+                res.push(residual_monomials(&n, &modes.residual[e]));
+            }
             let mut acc = [[[Complex64::new(0.0, 0.0); 4]; 4]; 3];
             for j in 0..m {
                 let c = modes.poly(&n, e, j);
@@ -416,6 +497,7 @@ impl<'a> MovingTrack<'a> {
             chunks,
             shapes,
             mats,
+            res,
             e_lo,
             cursor: e_lo,
             a,
@@ -455,7 +537,7 @@ impl<'a> MovingTrack<'a> {
     }
 
     /// The static equilibrium under f_v = `load` at s_0: z_j = -phi_j(s_0) W / lambda_j; returns
-    /// the rail displacement u(s_0).
+    /// the rail displacement u(s_0) (the modes' and the residual's, c(s_0) W).
     pub(crate) fn steady_state(&self, load: f64, z: &mut [f64]) -> f64 {
         let phi = self.modes.shape_at(self.path.start);
         let mut u = 0.0;
@@ -467,7 +549,7 @@ impl<'a> MovingTrack<'a> {
             z[2 * LANES * c + LANES + ln] = zj.im;
             u += self.modes.weight[j] * (p * zj).re;
         }
-        u
+        u + self.modes.residual_at(self.path.start) * load
     }
 
     /// phi_j at a position (from the stored monomials).
@@ -495,11 +577,18 @@ impl<'a> MovingTrack<'a> {
         y
     }
 
-    /// A_ki (stage k from the force of stage i < k; 0-based) of step `n`.
-    pub(crate) fn a_terms(&mut self, n: usize) -> [[f64; 4]; 4] {
+    /// A_ki (stage k from the force of stage i < k; 0-based) of step `n`, and the residual
+    /// flexibility c(s_k) at its four stages (zero without residual blocks).
+    pub(crate) fn terms(&mut self, n: usize) -> StepTerms {
         let pos = self.positions(n);
         let (p1, pm, p4) = (pos[0], pos[1], pos[2]);
         let h = self.h;
+        let mut c = [0.0; 4];
+        if !self.res.is_empty() {
+            let r = |p: Pos| quad(&self.res[p.e], p.xi, p.xi);
+            let cm = r(pm);
+            c = [r(p1), cm, cm, r(p4)];
+        }
         let mut a = [[0.0; 4]; 4];
         let pair = |r: usize, x: Pos, y: Pos| self.pair(p1.e == p4.e, r, x, y);
         // Q_21 = 1/2, Q_31 = a/4, Q_32 = 1/2, Q_41 = a^2/4, Q_42 = a/2, Q_43 = 1.
@@ -509,7 +598,7 @@ impl<'a> MovingTrack<'a> {
         a[3][0] = 0.25 * h * pair(2, p4, p1);
         a[3][1] = 0.5 * h * pair(1, p4, pm);
         a[3][2] = h * pair(0, p4, pm);
-        a
+        StepTerms { a, c }
     }
 
     /// sum_j w_j Re(q_r phi_j(x) phi_j(y)) with q_0 = 1, q_1 = a_j, q_2 = a_j^2: from the
@@ -518,18 +607,7 @@ impl<'a> MovingTrack<'a> {
     #[inline(always)]
     fn pair(&self, same: bool, r: usize, x: Pos, y: Pos) -> f64 {
         if same {
-            let m = &self.mats[x.e][r];
-            let vx = [1.0, x.xi, x.xi * x.xi, x.xi * x.xi * x.xi];
-            let vy = [1.0, y.xi, y.xi * y.xi, y.xi * y.xi * y.xi];
-            let mut s = 0.0;
-            for (vp, row) in vx.iter().zip(m) {
-                let mut t = 0.0;
-                for (vq, mpq) in vy.iter().zip(row) {
-                    t += mpq * vq;
-                }
-                s += vp * t;
-            }
-            return s;
+            return quad(&self.mats[x.e][r], x.xi, y.xi);
         }
         self.pair_direct(r, x, y)
     }
@@ -641,6 +719,43 @@ impl<'a> MovingTrack<'a> {
     }
 }
 
+/// The Hertz approach d with a series flexibility c (kappa = c C_H): the root of
+/// h(d) = d + kappa d^(3/2) - d0 = 0 for d0 > 0, i.e. f = C_H d^(3/2) with d = d0 - c f (eq. 7 with
+/// the rail's residual deflection c f added to x_r). For kappa > 0, h is increasing and convex on
+/// d >= 0 with h(0) < 0 < h(d0), so Newton's method from d0 decreases monotonically to the root
+/// without overshooting; the iterate is kept in the bracket regardless (bisection if a step
+/// leaves it, which rounding alone could cause). A negative kappa (a residual that stiffens, from
+/// rounding of a near-complete mode set) keeps h increasing while 1 + 1.5 kappa sqrt(d) > 0,
+/// which holds for any |c| far below the Hertz flexibility; the root is bracketed in [d0, 2 d0].
+#[inline(always)]
+fn series_approach(d0: f64, kappa: f64) -> f64 {
+    let (mut lo, mut hi) = if kappa >= 0.0 {
+        (0.0, d0)
+    } else {
+        (d0, 2.0 * d0)
+    };
+    let mut d = d0;
+    for _ in 0..60 {
+        let sq = d.sqrt();
+        let h = d + kappa * d * sq - d0;
+        if h > 0.0 {
+            hi = d;
+        } else {
+            lo = d;
+        }
+        let step = h / (1.0 + 1.5 * kappa * sq);
+        let mut next = d - step;
+        if !(next >= lo && next <= hi) {
+            next = 0.5 * (lo + hi);
+        }
+        if (next - d).abs() <= 4.0 * f64::EPSILON * d0 {
+            return next;
+        }
+        d = next;
+    }
+    d
+}
+
 /// The coupled model with the vertical track replaced by the moving contact on a finite rail.
 #[derive(Debug, Clone)]
 pub struct MovingModel {
@@ -649,23 +764,33 @@ pub struct MovingModel {
     model: Model,
     modes: RailModes,
     start: f64,
+    path_speed: f64,
 }
 
 impl MovingModel {
     /// Validate and realise: `track` gives the lateral, cross and torsional blocks (its vertical
     /// transfer function is used only for the stability check of the contact), `modes` the
-    /// vertical rail, `start` the contact's rail coordinate at t = 0 (m); the contact moves at
-    /// `op.speed`.
+    /// vertical rail, `start` the contact's rail coordinate at t = 0 (m), `path_speed` the speed
+    /// at which the contact moves along the rail (m/s; `op.speed`, or 0 to hold it at `start`
+    /// while the creep damper still sees `op.speed`).
     pub fn new(
         track: &TrackModel,
         modes: RailModes,
         start: f64,
+        path_speed: f64,
         wheel: &Wheel,
         contact: &Contact,
         op: &Operating,
     ) -> Result<MovingModel> {
         modes.validate()?;
         crate::error::finite("position", start)?;
+        crate::error::finite("speed", path_speed)?;
+        if path_speed < 0.0 {
+            return Err(Error::param(
+                "speed",
+                format!("the contact moves towards +s: must be >= 0, got {path_speed}"),
+            ));
+        }
         let mut model = Model::new(track, wheel, contact, op)?;
         let lateral = ModalTrack::without_vertical(track, op.offset, 0.5 * contact.head_height)?;
         model.mech = lateral.len();
@@ -674,6 +799,7 @@ impl MovingModel {
             model,
             modes,
             start,
+            path_speed,
         })
     }
 
@@ -681,7 +807,7 @@ impl MovingModel {
     pub fn path(&self) -> Path {
         Path {
             start: self.start,
-            speed: self.model.operating.speed,
+            speed: self.path_speed,
         }
     }
 
@@ -836,13 +962,27 @@ impl MovingModel {
         let mut prev = StageForces::default();
         // The rail modes: Y_k and A_ki of the current step.
         let mut yv = mv.start(z, 0);
-        let mut av = mv.a_terms(0);
-        let vert = |k: usize, yv: &[f64; 4], av: &[[f64; 4]; 4], f: &StageForces| {
+        let mut av = mv.terms(0);
+        let vert = |k: usize, yv: &[f64; 4], av: &StepTerms, f: &StageForces| {
             let mut u = yv[k];
-            for (a, fj) in av[k].iter().zip(&f.fv).take(k) {
+            for (a, fj) in av.a[k].iter().zip(&f.fv).take(k) {
                 u += a * fj;
             }
             u
+        };
+        // The contact at stage k with the residual flexibility c in series (implicit in f_v).
+        #[allow(clippy::too_many_arguments)]
+        let sample = |w: &W, k: usize, xr: f64, yr: f64, th: f64, m: &[f64], r: f64, c: f64| {
+            let s = w.sample(model, k, xr, yr, th, m, r);
+            if c == 0.0 {
+                return s;
+            }
+            let d0 = s.xwc - xr - r;
+            if d0 <= 0.0 {
+                return s; // no contact: f_v = 0 and the residual carries nothing
+            }
+            let d = series_approach(d0, c * model.law.ch);
+            w.sample(model, k, xr + (d0 - d), yr, th, m, r)
         };
         for i in 0..steps {
             let pass = i > 0;
@@ -852,7 +992,7 @@ impl MovingModel {
             let (r0, r1) = (roughness[i], roughness[i + 1]);
             let rh = 0.5 * (r0 + r1);
             // Stage 1 at (t_i, x): this is sample i.
-            let s1 = w.sample(model, 0, y.x[0] + yv[0], y.y[0], y.theta, xm, r0);
+            let s1 = sample(&w, 0, y.x[0] + yv[0], y.y[0], y.theta, xm, r0, av.c[0]);
             model.guard(&s1, i, dt, limit)?;
             obs.observe(i, &s1);
             (f.fv[0], f.fl[0]) = (s1.fv, s1.fl);
@@ -866,7 +1006,7 @@ impl MovingModel {
             }
             // Stage 2 at (t_i + dt/2, x + dt/2 k1), the contact at s_i + V dt/2.
             let (xr, yr) = step.stage_outputs(1, &y, &f);
-            let s2 = w.sample(model, 1, xr + vert(1, &yv, &av, &f), yr, 0.0, &zm, rh);
+            let s2 = sample(&w, 1, xr + vert(1, &yv, &av, &f), yr, 0.0, &zm, rh, av.c[1]);
             (f.fv[1], f.fl[1]) = (s2.fv, s2.fl);
             w.record(1, &s2);
             let k = model.mech_derivative(&zm, &s2, model.load);
@@ -877,7 +1017,7 @@ impl MovingModel {
             }
             // Stage 3 at (t_i + dt/2, x + dt/2 k2).
             let (xr, yr) = step.stage_outputs(2, &y, &f);
-            let s3 = w.sample(model, 2, xr + vert(2, &yv, &av, &f), yr, 0.0, &zm, rh);
+            let s3 = sample(&w, 2, xr + vert(2, &yv, &av, &f), yr, 0.0, &zm, rh, av.c[2]);
             (f.fv[2], f.fl[2]) = (s3.fv, s3.fl);
             w.record(2, &s3);
             let k = model.mech_derivative(&zm, &s3, model.load);
@@ -889,7 +1029,7 @@ impl MovingModel {
             }
             // Stage 4 at (t_i + dt, x + dt k3), the contact at s_(i+1).
             let (xr, yr) = step.stage_outputs(3, &y, &f);
-            let s4 = w.sample(model, 3, xr + vert(3, &yv, &av, &f), yr, 0.0, &zm, r1);
+            let s4 = sample(&w, 3, xr + vert(3, &yv, &av, &f), yr, 0.0, &zm, r1, av.c[3]);
             (f.fv[3], f.fl[3]) = (s4.fv, s4.fl);
             w.record(3, &s4);
             let k = model.mech_derivative(&zm, &s4, model.load);
@@ -905,21 +1045,22 @@ impl MovingModel {
             prev = f;
             // The rail modes to z_(i+1), with the next step's Y_k and A_ki.
             yv = mv.advance::<S>(z, i, &f.fv);
-            av = mv.a_terms(i + 1);
+            av = mv.terms(i + 1);
         }
         if steps > 0 {
             let mut sums = step.sums::<S>();
             step.advance::<S>(xt, 0, nc, &step.inputs(&prev), &mut sums);
             w.end_run(xq);
         }
-        let s = w.sample(
-            model,
+        let s = sample(
+            &w,
             0,
             y.x[0] + yv[0],
             y.y[0],
             y.theta,
             xm,
             roughness[steps],
+            av.c[0],
         );
         model.guard(&s, steps, dt, limit)?;
         if let Some(j) = x.iter().chain(z.iter()).position(|v| !v.is_finite()) {

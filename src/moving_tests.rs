@@ -55,6 +55,7 @@ fn beam(n_el: usize, n_modes: usize, zeta: f64) -> Beam {
             shapes,
             node_x,
             element_phi: vec![0.0; n_el],
+            residual: Vec::new(),
         },
     }
 }
@@ -95,6 +96,7 @@ fn monomials_are_friedman_kosmatka_shape_functions() {
         shapes: vec![Complex64::new(0.0, 0.0); 4],
         node_x: vec![0.0, 0.0375],
         element_phi: vec![14.0],
+        residual: Vec::new(),
     };
     let n = modes.shape_monomials(0);
     let (le, phi) = (0.0375, 14.0);
@@ -261,7 +263,7 @@ fn stage_outputs_are_rk4_on_the_modal_equations() {
     let mut y = mv.start(&z, 0);
     let mut crossed = 0;
     for i in 0..steps {
-        let a = mv.a_terms(i);
+        let a = mv.terms(i).a;
         let f: [f64; 4] =
             std::array::from_fn(|k| 1e5 * (1.0 + 0.3 * ((7 * i + 3 * k) as f64).sin()));
         let s = |half: usize| path.start + path.speed * (half as f64 * 0.5 * h);
@@ -351,4 +353,23 @@ fn paths_off_the_rail_are_refused() {
         .unwrap_err()
         .to_string()
         .starts_with("track.modes.lam:"));
+}
+
+#[test]
+fn series_approach_solves_hertz_with_a_series_spring() {
+    // f = C_H d^(3/2) and d = d0 - c f, checked by substitution, for flexibilities from none to
+    // ten times the Hertz flexibility at 100 kN (~1e-9 m/N), and slightly negative.
+    let ch = 93.7e9;
+    for d0 in [1e-7, 1.04e-4, 3e-4] {
+        for c in [0.0, 1e-13, 1e-11, 1e-9, 1e-8, -1e-12] {
+            let d = series_approach(d0, c * ch);
+            let f = ch * d * d.sqrt();
+            // d + c f = d0 to rounding of d0 (a few ulp).
+            assert!(
+                (d + c * f - d0).abs() <= 1e-14 * d0,
+                "d0 {d0} c {c}: {d} {f}"
+            );
+            assert!(d > 0.0 && (c < 0.0 || d <= d0));
+        }
+    }
 }

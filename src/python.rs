@@ -17,11 +17,13 @@ use crate::ensemble::{Channel, Ensemble, EnsembleConfig, Window, BAND_OUTPUTS};
 use crate::error::{try_filled, try_with_capacity, Error};
 use crate::integrate::{stability_limit, Recording, RunOptions, SERIES};
 use crate::model::{Model, Operating, Wheel};
+use crate::moving::{MovingModel, RailModes};
 use crate::statistics::Summary;
 use crate::synth::Synthesiser;
 use crate::tf::TransferFunction;
 use crate::track::{Realisation, TrackModel};
 use crate::wheel::WheelModes;
+use num_complex::Complex64;
 
 pyo3::create_exception!(
     wheelrail,
@@ -332,7 +334,17 @@ fn simulate<'py>(
             })
         })
         .map_err(to_py)?;
-    // One (rows, n) block, handed to numpy without a copy; each series is a row view of it.
+    series_dict(py, series, summary, outputs.as_deref())
+}
+
+/// The output dict of a run: the kept series as row views of one (rows, n) block (handed to
+/// numpy without a copy), `in_contact` if asked for, and `statistics` (None for a full recording).
+fn series_dict<'py>(
+    py: Python<'py>,
+    series: crate::integrate::Series,
+    summary: Option<Summary>,
+    outputs: Option<&[String]>,
+) -> PyResult<Bound<'py, PyDict>> {
     let n = series.len();
     let (rows, kept, in_contact) = series.into_parts();
     let block = rows.into_pyarray(py).reshape([kept.len(), n])?;
@@ -340,9 +352,7 @@ fn simulate<'py>(
     for (row, k) in kept.iter().enumerate() {
         out.set_item(SERIES[*k], block.get_item(row)?)?;
     }
-    let wants_contact = outputs
-        .as_ref()
-        .is_none_or(|o| o.iter().any(|s| s == "in_contact"));
+    let wants_contact = outputs.is_none_or(|o| o.iter().any(|s| s == "in_contact"));
     if wants_contact {
         out.set_item("in_contact", in_contact.into_pyarray(py))?;
     }
@@ -351,6 +361,121 @@ fn simulate<'py>(
         None => out.set_item("statistics", py.None())?,
     }
     Ok(out)
+}
+
+/// The rail modes of a discrete track from the dict `wheelrail.moving` lays out: `lam_re`,
+/// `lam_im`, `weight`, `shapes_re`, `shapes_im` ((n_nodes, 2, m) flattened in C order),
+/// `node_x`, `element_phi` and optionally `residual` ((n_el, 4, 4) flattened, or None).
+fn rail_modes(modes: &Bound<'_, PyDict>) -> PyResult<RailModes> {
+    let get = |name: &str| -> PyResult<Vec<f64>> {
+        modes
+            .get_item(name)?
+            .ok_or_else(|| input_err(&format!("track.modes.{name}"), "missing"))?
+            .extract::<Vec<f64>>()
+            .map_err(|e| input_err(&format!("track.modes.{name}"), Into::<PyErr>::into(e)))
+    };
+    let complex = |re: Vec<f64>, im: Vec<f64>, name: &str| -> PyResult<Vec<Complex64>> {
+        if re.len() != im.len() {
+            return Err(input_err(
+                &format!("track.modes.{name}"),
+                "real and imaginary parts differ in length",
+            ));
+        }
+        Ok(re
+            .iter()
+            .zip(&im)
+            .map(|(a, b)| Complex64::new(*a, *b))
+            .collect())
+    };
+    Ok(RailModes {
+        lam: complex(get("lam_re")?, get("lam_im")?, "lam")?,
+        weight: get("weight")?,
+        shapes: complex(get("shapes_re")?, get("shapes_im")?, "shapes")?,
+        node_x: get("node_x")?,
+        element_phi: get("element_phi")?,
+        residual: match modes.get_item("residual")? {
+            None => Vec::new(),
+            Some(r) if r.is_none() => Vec::new(),
+            Some(r) => {
+                let flat = r
+                    .extract::<Vec<f64>>()
+                    .map_err(|e| input_err("track.modes.residual", Into::<PyErr>::into(e)))?;
+                if flat.len() % 16 != 0 {
+                    return Err(input_err(
+                        "track.modes.residual",
+                        format!("expected 16 entries per element, got {}", flat.len()),
+                    ));
+                }
+                flat.chunks_exact(16)
+                    .map(|b| std::array::from_fn(|i| std::array::from_fn(|j| b[4 * i + j])))
+                    .collect()
+            }
+        },
+    })
+}
+
+/// Run the kernel with the vertical track a moving contact over a finite rail's modes (see
+/// `wheelrail.simulate` with a `DiscreteTrack`): `modes` as [`rail_modes`] reads it, `start` the
+/// contact's rail coordinate at t = 0 (m), `path_speed` its speed along the rail (m/s, 0 holds
+/// it); the rest as [`simulate`].
+#[pyfunction]
+#[pyo3(signature = (roughness, dt, *, model, modes, start, path_speed, check_step = true, outputs = None, every = 1, settle = 0))]
+#[allow(clippy::too_many_arguments)]
+fn simulate_moving<'py>(
+    py: Python<'py>,
+    roughness: PyReadonlyArray1<'py, f64>,
+    dt: f64,
+    model: &Bound<'py, PyDict>,
+    modes: &Bound<'py, PyDict>,
+    start: f64,
+    path_speed: f64,
+    check_step: bool,
+    outputs: Option<Vec<String>>,
+    every: usize,
+    settle: usize,
+) -> PyResult<Bound<'py, PyDict>> {
+    let params = Params::from_dict(model)?;
+    let modes = rail_modes(modes)?;
+    if every < 1 {
+        return Err(input_err("every", "must be at least 1, got 0"));
+    }
+    let rec = match &outputs {
+        None => Recording {
+            every,
+            ..Recording::default()
+        },
+        Some(names) => Recording::from_names(names, every).map_err(to_py)?,
+    };
+    let r: &[f64] = roughness
+        .as_slice()
+        .map_err(|_| input_err("roughness", "must be a contiguous 1-D array"))?;
+    let opts = RunOptions {
+        check_step,
+        ..RunOptions::default()
+    };
+    let full = rec.is_full();
+    let (series, summary) = py
+        .detach(move || {
+            MovingModel::new(
+                &params.track,
+                modes,
+                start,
+                path_speed,
+                &params.wheel,
+                &params.contact,
+                &params.op,
+            )
+            .and_then(|m| {
+                if full {
+                    m.simulate(r, dt, &opts).map(|s| (s, None))
+                } else {
+                    m.record(r, dt, &opts, &rec, settle)
+                        .map(|(s, m)| (s, Some(m)))
+                }
+            })
+        })
+        .map_err(to_py)?;
+    series_dict(py, series, summary, outputs.as_deref())
 }
 
 /// The statistics of recorded series over the samples `i >= settle` (`wheelrail.simulate`'s,
@@ -637,6 +762,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("SimulationError", simulation)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add_function(wrap_pyfunction!(simulate, m)?)?;
+    m.add_function(wrap_pyfunction!(simulate_moving, m)?)?;
     let f = wrap_pyfunction!(stability_limit_py, m)?;
     m.add("stability_limit", f)?;
     m.add_function(wrap_pyfunction!(ensemble, m)?)?;

@@ -367,12 +367,26 @@ fn series_dict<'py>(
 /// `lam_im`, `weight`, `shapes_re`, `shapes_im` ((n_nodes, 2, m) flattened in C order),
 /// `node_x`, `element_phi` and optionally `residual` ((n_el, 4, 4) flattened, or None).
 fn rail_modes(modes: &Bound<'_, PyDict>) -> PyResult<RailModes> {
-    let get = |name: &str| -> PyResult<Vec<f64>> {
-        modes
-            .get_item(name)?
-            .ok_or_else(|| input_err(&format!("track.modes.{name}"), "missing"))?
-            .extract::<Vec<f64>>()
-            .map_err(|e| input_err(&format!("track.modes.{name}"), Into::<PyErr>::into(e)))
+    // float64 numpy arrays, copied once (a memcpy, not a sequence walk: the shapes of the
+    // recommended mode set are ~1e6 numbers).
+    let get = |name: &str| -> PyResult<Option<Vec<f64>>> {
+        let what = format!("track.modes.{name}");
+        match modes.get_item(name)? {
+            None => Err(input_err(&what, "missing")),
+            Some(v) if v.is_none() => Ok(None),
+            Some(v) => {
+                let a = v
+                    .extract::<PyReadonlyArray1<'_, f64>>()
+                    .map_err(|_| input_err(&what, "expected a 1-D float64 array"))?;
+                let sl = a
+                    .as_slice()
+                    .map_err(|_| input_err(&what, "must be a contiguous 1-D array"))?;
+                Ok(Some(copy(sl, &what)?))
+            }
+        }
+    };
+    let need = |name: &str| -> PyResult<Vec<f64>> {
+        get(name)?.ok_or_else(|| input_err(&format!("track.modes.{name}"), "missing"))
     };
     let complex = |re: Vec<f64>, im: Vec<f64>, name: &str| -> PyResult<Vec<Complex64>> {
         if re.len() != im.len() {
@@ -387,30 +401,27 @@ fn rail_modes(modes: &Bound<'_, PyDict>) -> PyResult<RailModes> {
             .map(|(a, b)| Complex64::new(*a, *b))
             .collect())
     };
-    Ok(RailModes {
-        lam: complex(get("lam_re")?, get("lam_im")?, "lam")?,
-        weight: get("weight")?,
-        shapes: complex(get("shapes_re")?, get("shapes_im")?, "shapes")?,
-        node_x: get("node_x")?,
-        element_phi: get("element_phi")?,
-        residual: match modes.get_item("residual")? {
-            None => Vec::new(),
-            Some(r) if r.is_none() => Vec::new(),
-            Some(r) => {
-                let flat = r
-                    .extract::<Vec<f64>>()
-                    .map_err(|e| input_err("track.modes.residual", Into::<PyErr>::into(e)))?;
-                if flat.len() % 16 != 0 {
-                    return Err(input_err(
-                        "track.modes.residual",
-                        format!("expected 16 entries per element, got {}", flat.len()),
-                    ));
-                }
-                flat.chunks_exact(16)
-                    .map(|b| std::array::from_fn(|i| std::array::from_fn(|j| b[4 * i + j])))
-                    .collect()
+    let residual = match get("residual")? {
+        None => Vec::new(),
+        Some(flat) => {
+            if flat.len() % 16 != 0 {
+                return Err(input_err(
+                    "track.modes.residual",
+                    format!("expected 16 entries per element, got {}", flat.len()),
+                ));
             }
-        },
+            flat.chunks_exact(16)
+                .map(|b| std::array::from_fn(|i| std::array::from_fn(|j| b[4 * i + j])))
+                .collect()
+        }
+    };
+    Ok(RailModes {
+        lam: complex(need("lam_re")?, need("lam_im")?, "lam")?,
+        weight: need("weight")?,
+        shapes: complex(need("shapes_re")?, need("shapes_im")?, "shapes")?,
+        node_x: need("node_x")?,
+        element_phi: need("element_phi")?,
+        residual,
     })
 }
 

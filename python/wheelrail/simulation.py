@@ -13,7 +13,8 @@ from typing import Any
 
 import numpy as np
 
-from . import _core, validation
+from . import _core, moving, validation
+from .discrete import DiscreteTrack
 from .paper import SETTLE, SPEED
 from .parameters import Contact, Wheel
 from .track import TrackModel
@@ -172,7 +173,12 @@ class SimulationResult:
         The kernel's statistics over ``t >= settle``, also available as properties
         (:data:`STATISTICS`); ``statistics["samples"]`` is the window's length.
     dt, load, offset, speed, lateral, track, wheel, contact
-        The inputs of the run.
+        The inputs of the run (``track`` the :class:`~wheelrail.discrete.DiscreteTrack` for a
+        run on discrete sleepers).
+    contact_position : ndarray or None
+        On a :class:`~wheelrail.discrete.DiscreteTrack`: the contact's position along the rail
+        at each kept sample, m from the central bay's left sleeper (``position * L`` at t = 0,
+        then ``+ V t``; constant with ``moving=False``).  None on the continuous track.
     """
 
     time: np.ndarray
@@ -199,6 +205,7 @@ class SimulationResult:
     track: TrackModel
     wheel: Wheel
     contact: Contact
+    contact_position: np.ndarray | None = None
     #: The kernel's statistics of a partial recording (None for a full one, whose statistics are
     #: computed from its series on first use: the same kernel code, the same bits).
     _statistics: dict | None = None
@@ -386,6 +393,8 @@ def simulate(
     outputs=None,
     every=1,
     settle=SETTLE,
+    position=0.0,
+    moving=True,
 ) -> SimulationResult:
     """Simulate the coupled vertical/lateral wheel/rail interaction under a roughness input.
 
@@ -411,8 +420,13 @@ def simulate(
     lateral : bool, keyword-only
         False sets the lateral interaction forces to zero (f_l = f'_l = 0) while the offset still
         twists the rail: the paper's Figure 12 case.
-    track : TrackModel, optional
-        The rail transfer functions at the contact point (default: Table 2, modal realisation).
+    track : TrackModel or DiscreteTrack, optional
+        The rail transfer functions at the contact point (default: Table 2, modal realisation),
+        or a :class:`~wheelrail.discrete.DiscreteTrack`: the rail on discrete sleepers, the
+        contact moving along it at ``speed`` from ``position`` (modal superposition of the
+        finite track's causal modes up to :data:`wheelrail.moving.MOVING_FMAX` with the static
+        residual of the rest, the shapes evaluated at the moving contact; the lateral, cross and
+        torsional receptances stay Table 2's; ``docs/discrete.md``, "The moving wheel").
     wheel : Wheel, optional
         M_wx, M_wy (default: the paper's 595 kg and 865 kg) and optionally the wheel's modes at
         the contact (:class:`WheelModes`; split for rotation at ``speed`` when
@@ -431,6 +445,15 @@ def simulate(
         Start of the statistics window, s (default :data:`wheelrail.paper.SETTLE` = 0.01 s, as
         :func:`wheelrail.ensemble` and :mod:`wheelrail.reproduce`): the start-up from static
         equilibrium is left out.  ``settle=0`` takes every sample.
+    position : float, keyword-only
+        On a :class:`~wheelrail.discrete.DiscreteTrack`: where the contact starts, a fraction of
+        the central bay from its left sleeper (0 above a sleeper, 0.5 mid-span), as
+        :meth:`~wheelrail.discrete.DiscreteTrack.vertical_receptance`.  The run starts at the
+        static equilibrium there.
+    moving : bool, keyword-only
+        On a :class:`~wheelrail.discrete.DiscreteTrack`: False holds the contact at
+        ``position`` (the creep damper still sees ``speed``): the track's receptance there,
+        as the linear model at a fixed position sees it.
 
     Returns
     -------
@@ -447,7 +470,9 @@ def simulate(
         named, not the dt it would make too large), non-positive or non-finite masses, load,
         speed or contact constants, nu outside (-1, 0.5), non-finite, empty or 2-D roughness,
         a non-finite dt, malformed or unstable transfer functions, a dt beyond the stable
-        limit, an unknown name in ``outputs``, ``every < 1`` or a negative ``settle``.
+        limit, an unknown name in ``outputs``, ``every < 1`` or a negative ``settle``; on a
+        discrete track a ``position`` outside [0, 1], or (naming ``track``) a run whose contact
+        path, ``speed`` times the roughness's duration, reaches the track's absorbing end zone.
     MemoryError
         If the machine cannot hold the kept series (keep fewer, or fewer samples with ``every``).
     SimulationError
@@ -475,8 +500,17 @@ def simulate(
     True
     """
     # The model first: a units slip in the offset or the speed is named before dt is judged.
+    discrete = track if isinstance(track, DiscreteTrack) else None
+    if discrete is None and (position != 0.0 or moving is not True):
+        raise validation.error(
+            "position" if position != 0.0 else "moving",
+            f"applies to a DiscreteTrack only (the continuous track is the same everywhere), "
+            f"got track {type(track).__name__}",
+        )
+    moving = validation.boolean("moving", moving)
+    # On a discrete track the lateral, cross and torsional blocks are Table 2's.
     args, (track, wheel, contact) = _kernel_args(
-        load, offset, speed, lateral, track, wheel, contact
+        load, offset, speed, lateral, None if discrete is not None else track, wheel, contact
     )
     r = np.asarray(roughness)
     if r.ndim != 1:
@@ -497,6 +531,10 @@ def simulate(
     limit = _stability_limit(
         track, wheel, contact, args["load"], args["offset"], args["speed"], args["lateral"]
     )
+    if discrete is not None:
+        return _simulate_discrete(
+            r, dt, args, discrete, wheel, contact, limit, names, every, settle, position, moving
+        )
     out = _core.simulate(
         r,
         dt,
@@ -522,6 +560,55 @@ def simulate(
         track=track,
         wheel=wheel,
         contact=contact,
+        _statistics=statistics,
+    )
+
+
+def _simulate_discrete(
+    r, dt, args, track, wheel, contact, limit, names, every, settle, position, moving
+) -> SimulationResult:
+    """:func:`simulate` on a :class:`~wheelrail.discrete.DiscreteTrack` (``src/moving.rs``)."""
+    path_speed = args["speed"] if moving else 0.0
+    # The kernel's last step looks one step ahead (its stage positions of the step after).
+    duration = max(r.size, 1) * dt if dt > 0.0 else 0.0
+    s0, _ = moving.contact_path(track, position=position, speed=path_speed, duration=duration)
+    modes = track.state_space_modes(fmax=moving.MOVING_FMAX)
+    # RK4 on every rail mode (|R(lam dt)| <= 1), besides the contact's limit on the continuous
+    # track; otherwise the kernel checks and names the limiting mode.
+    a = np.asarray(modes.lam) * dt
+    amp = np.abs(1.0 + a * (1.0 + a * (0.5 + a * (1.0 / 6.0 + a / 24.0))))
+    check = not (dt <= limit and bool(np.all(amp <= 1.0)))
+    out = _core.simulate_moving(
+        r,
+        dt,
+        model=args,
+        modes=moving.kernel_modes(modes),
+        start=s0,
+        path_speed=path_speed,
+        check_step=check,
+        outputs=None if names is None else list(names),
+        every=every,
+        settle=settle_index(settle, dt) if dt > 0.0 else 0,
+    )
+    statistics = out.pop("statistics")
+    series = {name: out.get(name) for name in OUTPUTS}
+    time = np.arange(0, r.size, every, dtype=np.float64) * dt
+    origin = float(track.sleeper_positions[track.central_bay])
+    return SimulationResult(
+        time=time,
+        roughness=r[::every].copy(),
+        **series,
+        every=every,
+        settle=settle,
+        dt=dt,
+        load=args["load"],
+        offset=args["offset"],
+        speed=args["speed"],
+        lateral=args["lateral"],
+        track=track,
+        wheel=wheel,
+        contact=contact,
+        contact_position=(s0 - origin) + path_speed * time,
         _statistics=statistics,
     )
 

@@ -1,0 +1,125 @@
+"""The wheel moving over a :class:`~wheelrail.discrete.DiscreteTrack`: the kernel's inputs.
+
+:func:`wheelrail.simulate` with ``track=DiscreteTrack(...)`` moves the contact along the rail at
+``speed`` by modal superposition of the finite track, the mode shapes evaluated at the moving
+contact point (``docs/discrete.md``, "The moving wheel"; the kernel is ``src/moving.rs``).  This
+module lays out the track's causal modes
+(:meth:`~wheelrail.discrete.DiscreteTrack.state_space_modes`) for the kernel and checks that
+the contact's path stays on the part of the rail that represents a long track: between the
+absorbing end zones.
+"""
+
+from __future__ import annotations
+
+import weakref
+from typing import Any
+
+import numpy as np
+
+from . import validation
+from .discrete import DiscreteTrack
+
+__all__ = ["MOVING_FMAX", "contact_path", "kernel_modes", "free_length"]
+
+#: The mode set :func:`wheelrail.simulate` uses on a discrete track by default: the causal
+#: modes up to this frequency, Hz, with the static residual of the rest (``docs/discrete.md``,
+#: "The moving wheel").
+MOVING_FMAX = 15e3
+
+
+def kernel_modes(modes: Any) -> dict[str, Any]:
+    """The kernel's dict of a :class:`~wheelrail.statespace.StateSpaceModes` (float64 arrays).
+
+    ``lam`` and the nodal ``rail_shapes`` ``(n_nodes, 2, m)`` split into real and imaginary
+    parts (C order), ``weight``, ``node_x``, ``element_phi`` and the per-element
+    ``residual_blocks`` ``(n_el, 4, 4)`` (the static flexibility of the modes not kept).  Laid
+    out once per modes object (kept while the object lives).
+    """
+    key = id(modes)
+    hit = _LAYOUTS.get(key)
+    if hit is not None and hit[0]() is modes:
+        return hit[1]
+
+    def flat(a: Any) -> np.ndarray:
+        return np.ascontiguousarray(np.asarray(a, dtype=float).ravel())
+
+    lam = np.asarray(modes.lam, dtype=complex)
+    shapes = np.asarray(modes.rail_shapes, dtype=complex)
+    residual = getattr(modes, "residual_blocks", None)
+    out = {
+        "lam_re": flat(lam.real),
+        "lam_im": flat(lam.imag),
+        "weight": flat(modes.weight),
+        "shapes_re": flat(shapes.real),
+        "shapes_im": flat(shapes.imag),
+        "node_x": flat(modes.node_x),
+        "element_phi": flat(modes.element_phi),
+        "residual": None if residual is None else flat(residual),
+    }
+    try:
+        ref = weakref.ref(modes)
+    except TypeError:  # not weak-referenceable: lay out every time
+        return out
+    _LAYOUTS[key] = (ref, out)
+    weakref.finalize(modes, _LAYOUTS.pop, key, None)
+    return out
+
+
+_LAYOUTS: dict[int, tuple[Any, dict[str, Any]]] = {}
+
+
+def free_length(track: DiscreteTrack) -> tuple[float, float]:
+    """The rail coordinates (m) between the absorbing end zones: where a contact may run.
+
+    The end zones are the last ``end_bays`` bays plus the half-bay overhang at each end, where
+    the rail's damping rises to absorb the bending waves (``docs/discrete.md``, "Ends"); a
+    contact there would see that artificial damping.
+
+    Examples
+    --------
+    >>> from wheelrail.discrete import DiscreteTrack
+    >>> [round(x, 2) for x in free_length(DiscreteTrack())]  # 81 bays, 10 end bays, L = 0.6 m
+    [6.3, 42.9]
+    """
+    zone = track.end_bays * track.spacing + 0.5 * track.spacing if track.end_bays > 0 else 0.0
+    return zone, track.rail_length - zone
+
+
+def contact_path(
+    track: DiscreteTrack, *, position: Any, speed: float, duration: float
+) -> tuple[float, float]:
+    """Start and end rail coordinates (m) of the contact, checked to stay between the end zones.
+
+    The contact starts at ``position`` (a fraction of the central bay from its left sleeper, as
+    :meth:`~wheelrail.discrete.DiscreteTrack.vertical_receptance`) and moves towards +s at
+    ``speed`` for ``duration`` seconds.
+
+    Raises
+    ------
+    InputError
+        Naming ``position`` for a position outside [0, 1], or ``track`` when the path runs into
+        the absorbing end zone (the message gives the duration, the speed and the room there is).
+
+    Examples
+    --------
+    >>> from wheelrail.discrete import DiscreteTrack
+    >>> s0, s1 = contact_path(DiscreteTrack(), position=0.5, speed=40.0, duration=0.1)
+    >>> round(s0, 2), round(s1, 2)
+    (24.6, 28.6)
+    """
+    x = validation.real("position", position)
+    if not 0.0 <= x <= 1.0:
+        raise validation.error("position", f"must be a fraction of the bay in [0, 1], got {x!r}")
+    s0 = float(track.position(x))
+    s1 = s0 + float(speed) * float(duration)
+    lo, hi = free_length(track)
+    if s1 > hi:
+        room = max(hi - s0, 0.0)
+        raise validation.error(
+            "track",
+            f"the contact would run {s1 - s0:.3g} m ({duration:.6g} s at {speed:.6g} m/s) from "
+            f"s = {s0:.4g} m into the absorbing end zone at {hi:.4g} m (room for {room:.3g} m, "
+            f"{room / speed if speed > 0 else float('inf'):.3g} s): shorten the duration, lower "
+            f"the speed or lengthen the track (n_bays = {track.n_bays})",
+        )
+    return s0, s1

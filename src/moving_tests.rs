@@ -373,3 +373,44 @@ fn series_approach_solves_hertz_with_a_series_spring() {
         }
     }
 }
+
+#[test]
+#[ignore = "timing, run by hand: cargo test --release --lib moving::tests::pass_timing -- --ignored --nocapture"]
+fn pass_timing() {
+    let b = beam(400, 332, 0.01);
+    // (A step inside every mode's RK4 region, so that the state stays finite.)
+    let (h, steps) = (2e-8, 50_000);
+    let path = Path {
+        start: 1.0,
+        speed: 4000.0,
+    };
+    let mut mv = MovingTrack::new(&b.modes, path, h, steps).unwrap();
+    let mut z = vec![0.0; mv.len()];
+    #[target_feature(enable = "avx2,fma")]
+    fn passes(mv: &mut MovingTrack<'_>, z: &mut [f64], steps: usize) -> f64 {
+        let mut acc = 0.0;
+        for i in 0..steps {
+            let y = mv.advance::<crate::simd::Avx>(z, i, &[1e5; 4]);
+            acc += y[0];
+        }
+        acc
+    }
+    assert!(
+        std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma")
+    );
+    let t0 = std::time::Instant::now();
+    // SAFETY: AVX2 and FMA checked just above.
+    let mut acc = unsafe { passes(&mut mv, &mut z, steps) };
+    let t1 = std::time::Instant::now();
+    for i in 0..steps {
+        acc += mv.terms(i).a[3][2];
+    }
+    let t2 = std::time::Instant::now();
+    let ns = |d: std::time::Duration| d.as_secs_f64() * 1e9 / steps as f64;
+    println!(
+        "pass {:.0} ns/step ({:.2} ns/mode), terms {:.0} ns/step [{acc:e}]",
+        ns(t1 - t0),
+        ns(t1 - t0) / b.modes.len() as f64,
+        ns(t2 - t1)
+    );
+}

@@ -13,7 +13,8 @@ from typing import Any
 
 import numpy as np
 
-from . import _core, moving, validation
+from . import _core, validation
+from . import moving as _moving
 from .discrete import DiscreteTrack
 from .paper import SETTLE, SPEED
 from .parameters import Contact, Wheel
@@ -571,8 +572,8 @@ def _simulate_discrete(
     path_speed = args["speed"] if moving else 0.0
     # The kernel's last step looks one step ahead (its stage positions of the step after).
     duration = max(r.size, 1) * dt if dt > 0.0 else 0.0
-    s0, _ = moving.contact_path(track, position=position, speed=path_speed, duration=duration)
-    modes = track.state_space_modes(fmax=moving.MOVING_FMAX)
+    s0, _ = _moving.contact_path(track, position=position, speed=path_speed, duration=duration)
+    modes = track.state_space_modes(fmax=_moving.MOVING_FMAX)
     # RK4 on every rail mode (|R(lam dt)| <= 1), besides the contact's limit on the continuous
     # track; otherwise the kernel checks and names the limiting mode.
     a = np.asarray(modes.lam) * dt
@@ -582,7 +583,7 @@ def _simulate_discrete(
         r,
         dt,
         model=args,
-        modes=moving.kernel_modes(modes),
+        modes=_moving.kernel_modes(modes),
         start=s0,
         path_speed=path_speed,
         check_step=check,

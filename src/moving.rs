@@ -71,6 +71,12 @@ pub struct RailModes {
     /// [w1, theta1, w2, theta2] (n_nodes - 1 blocks, or none): the contact's series flexibility
     /// c(s) = N(xi)^T R_e N(xi), m/N.
     pub residual: Vec<[[f64; 4]; 4]>,
+    /// The local flexibility of each element at an interior load point: the deflection under a
+    /// unit load of the element clamped at both nodes, sum_k q_k xi^k (k = 0..6; n_nodes - 1
+    /// rows, or none), m/N. The nodal solution of the exact-static (interdependent) elements is
+    /// exact for the consistent nodal loads N(xi) f; the deflection under a load inside an
+    /// element adds this clamped-element part (zero at the nodes).
+    pub local: Vec<[f64; 7]>,
 }
 
 impl RailModes {
@@ -173,6 +179,22 @@ impl RailModes {
                 format!("must be finite, got a non-finite entry in block {i}"),
             ));
         }
+        if !(self.local.is_empty() || self.local.len() == n - 1) {
+            return Err(err(
+                "local",
+                format!("has {} rows for {} elements", self.local.len(), n - 1),
+            ));
+        }
+        if let Some(i) = self
+            .local
+            .iter()
+            .position(|q| q.iter().any(|v| !v.is_finite()))
+        {
+            return Err(err(
+                "local",
+                format!("must be finite, got a non-finite entry in row {i}"),
+            ));
+        }
         if self.shapes.len() != 2 * n * m {
             return Err(err(
                 "shapes",
@@ -267,11 +289,15 @@ impl RailModes {
 
     /// The residual flexibility c(s) = N(xi)^T R_e N(xi) at s, m/N (0 without residual blocks).
     pub fn residual_at(&self, s: f64) -> f64 {
-        if self.residual.is_empty() {
-            return 0.0;
-        }
         let (e, xi) = self.locate(s, 0);
-        residual_poly(&self.shape_monomials(e), &self.residual[e], xi)
+        let mut c = 0.0;
+        if !self.residual.is_empty() {
+            c += residual_poly(&self.shape_monomials(e), &self.residual[e], xi);
+        }
+        if !self.local.is_empty() {
+            c += horner7(&self.local[e], xi);
+        }
+        c
     }
 
     /// The static flexibility of the kept modes at s: u / f = -sum_j w_j Re(phi_j(s)^2 / lambda_j),
@@ -300,6 +326,12 @@ fn residual_monomials(n: &[[f64; 4]; 4], r: &[[f64; 4]; 4]) -> [[f64; 4]; 4] {
         }
     }
     out
+}
+
+/// sum_k q_k xi^k, k = 0..6.
+#[inline(always)]
+fn horner7(q: &[f64; 7], xi: f64) -> f64 {
+    q.iter().rev().fold(0.0, |acc, c| acc * xi + c)
 }
 
 /// v^T M v with v = (1, xi, xi^2, xi^3).
@@ -386,7 +418,8 @@ pub(crate) struct MovingTrack<'a> {
     shapes: Vec<ShapeChunk>,
     /// Per element on the path, M^(r)_pq = sum_j w_j Re(a_j^r c_jp c_jq), r = 0, 1, 2.
     mats: Vec<[[[f64; 4]; 4]; 3]>,
-    /// Per element on the path, the residual flexibility in the monomials (empty: none).
+    /// Per element on the path, the residual flexibility in the monomials plus the element's
+    /// local flexibility (the residual's v^T R v and sum_k q_k xi^k as one v^T R v; empty: none).
     res: Vec<[[f64; 4]; 4]>,
     /// First element of the path.
     e_lo: usize,
@@ -460,8 +493,23 @@ impl<'a> MovingTrack<'a> {
         let mut res = Vec::new();
         for (k, e) in (e_lo..=e_hi).enumerate() {
             let n = modes.shape_monomials(e);
-            if !modes.residual.is_empty() {
-                res.push(residual_monomials(&n, &modes.residual[e]));
+            if !(modes.residual.is_empty() && modes.local.is_empty()) {
+                let mut r = if modes.residual.is_empty() {
+                    [[0.0; 4]; 4]
+                } else {
+                    residual_monomials(&n, &modes.residual[e])
+                };
+                if let Some(q) = modes.local.get(e) {
+                    // xi^k with k = p + q: k <= 3 in row 0, k > 3 in row 3.
+                    for (k, qk) in q.iter().enumerate() {
+                        if k <= 3 {
+                            r[0][k] += qk;
+                        } else {
+                            r[3][k - 3] += qk;
+                        }
+                    }
+                }
+                res.push(r);
             }
             let mut acc = [[[Complex64::new(0.0, 0.0); 4]; 4]; 3];
             for j in 0..m {

@@ -56,6 +56,7 @@ fn beam(n_el: usize, n_modes: usize, zeta: f64) -> Beam {
             node_x,
             element_phi: vec![0.0; n_el],
             residual: Vec::new(),
+            local: Vec::new(),
         },
     }
 }
@@ -97,6 +98,7 @@ fn monomials_are_friedman_kosmatka_shape_functions() {
         node_x: vec![0.0, 0.0375],
         element_phi: vec![14.0],
         residual: Vec::new(),
+        local: Vec::new(),
     };
     let n = modes.shape_monomials(0);
     let (le, phi) = (0.0375, 14.0);

@@ -365,7 +365,8 @@ fn series_dict<'py>(
 
 /// The rail modes of a discrete track from the dict `wheelrail.moving` lays out: `lam_re`,
 /// `lam_im`, `weight`, `shapes_re`, `shapes_im` ((n_nodes, 2, m) flattened in C order),
-/// `node_x`, `element_phi` and optionally `residual` ((n_el, 4, 4) flattened, or None).
+/// `node_x`, `element_phi` and optionally `residual` ((n_el, 4, 4) flattened, or None) and
+/// `local` ((n_el, 7) flattened, or None).
 fn rail_modes(modes: &Bound<'_, PyDict>) -> PyResult<RailModes> {
     // float64 numpy arrays, copied once (a memcpy, not a sequence walk: the shapes of the
     // recommended mode set are ~1e6 numbers).
@@ -415,6 +416,20 @@ fn rail_modes(modes: &Bound<'_, PyDict>) -> PyResult<RailModes> {
                 .collect()
         }
     };
+    let local = match get("local")? {
+        None => Vec::new(),
+        Some(flat) => {
+            if flat.len() % 7 != 0 {
+                return Err(input_err(
+                    "track.modes.local",
+                    format!("expected 7 entries per element, got {}", flat.len()),
+                ));
+            }
+            flat.chunks_exact(7)
+                .map(|q| std::array::from_fn(|k| q[k]))
+                .collect()
+        }
+    };
     Ok(RailModes {
         lam: complex(need("lam_re")?, need("lam_im")?, "lam")?,
         weight: need("weight")?,
@@ -422,6 +437,7 @@ fn rail_modes(modes: &Bound<'_, PyDict>) -> PyResult<RailModes> {
         node_x: need("node_x")?,
         element_phi: need("element_phi")?,
         residual,
+        local,
     })
 }
 

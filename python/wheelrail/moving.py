@@ -19,7 +19,7 @@ import numpy as np
 from . import validation
 from .discrete import DiscreteTrack
 
-__all__ = ["MOVING_FMAX", "contact_path", "kernel_modes", "free_length"]
+__all__ = ["MOVING_FMAX", "contact_path", "kernel_modes", "free_length", "local_flexibility"]
 
 #: The mode set :func:`wheelrail.simulate` uses on a discrete track by default: the causal
 #: modes up to this frequency, Hz, with the static residual of the rest (``docs/discrete.md``,
@@ -55,6 +55,9 @@ def kernel_modes(modes: Any) -> dict[str, Any]:
         "node_x": flat(modes.node_x),
         "element_phi": flat(modes.element_phi),
         "residual": None if residual is None else flat(residual),
+        "local": flat(
+            local_flexibility(modes.track.params, np.asarray(modes.element_length, dtype=float))
+        ),
     }
     try:
         ref = weakref.ref(modes)
@@ -66,6 +69,83 @@ def kernel_modes(modes: Any) -> dict[str, Any]:
 
 
 _LAYOUTS: dict[int, tuple[Any, dict[str, Any]]] = {}
+
+
+def _clamped_deflection(xi: float, le: float, ei: float, kga: float) -> float:
+    """Deflection under a unit load at ``xi le`` of a Timoshenko beam clamped at both ends, m/N.
+
+    Castigliano on the complementary energy int M^2 / 2EI + V^2 / 2 kGA with the left end's
+    reaction R and moment M_0 as redundants (zero displacement and rotation there):
+    M(x) = M_0 + R x - (x - a)_+, V = R - H(x - a), and the deflection under the load is
+    dU/dP = -int_a^L M (x - a) / EI - int_a^L V / kGA.  The integrands are quadratics in x, so
+    4-point Gauss-Legendre on [0, a] and [a, L] integrates them exactly.
+    """
+    a = xi * le
+    g, w = np.polynomial.legendre.leggauss(4)
+
+    def integral(f, lo: float, hi: float) -> float:
+        x = 0.5 * (hi - lo) * g + 0.5 * (hi + lo)
+        return float(0.5 * (hi - lo) * np.sum(w * f(x)))
+
+    def moment(x, m0: float, r: float):
+        return m0 + r * x - np.where(x > a, x - a, 0.0)
+
+    def compatibility(m0: float, r: float) -> np.ndarray:
+        rot = integral(lambda x: moment(x, m0, r), 0.0, a) + integral(
+            lambda x: moment(x, m0, r), a, le
+        )
+        disp = (
+            integral(lambda x: moment(x, m0, r) * x, 0.0, a)
+            + integral(lambda x: moment(x, m0, r) * x, a, le)
+        ) / ei + (r * a + (r - 1.0) * (le - a)) / kga
+        return np.array([rot / ei, disp])
+
+    b0 = compatibility(0.0, 0.0)
+    mat = np.column_stack([compatibility(1.0, 0.0) - b0, compatibility(0.0, 1.0) - b0])
+    m0, r = np.linalg.solve(mat, -b0)
+    return -integral(lambda x: moment(x, m0, r) * (x - a), a, le) / ei - (r - 1.0) * (
+        le - a
+    ) / kga
+
+
+def local_flexibility(params: Any, element_length: np.ndarray) -> np.ndarray:
+    """The clamped-element flexibility under a load inside each element, ``(n_el, 7)``.
+
+    Row ``e`` holds ``q_0 .. q_6`` with ``c_e(xi) = sum_k q_k xi^k`` (m/N) the deflection under
+    a unit load at ``xi`` of element ``e`` clamped at both nodes (Timoshenko: bending and
+    shear, :func:`_clamped_deflection`).  The interdependent elements are exact for nodal
+    loads, so the exact static deflection under a load inside an element is the nodal
+    solution for the consistent load ``N(xi)`` plus this local part, which vanishes at the
+    nodes (e.g. Przemieniecki, *Theory of Matrix Structural Analysis*, 1968, ch. 11, for the
+    same split).  Without it the deflection under a moving load has a kink at every node,
+    which a wheel running over it feels as a velocity jump.  ``c_e`` is a polynomial of degree
+    6 in ``xi`` (the redundants are polynomials in the load position); it is fitted through 13
+    points exactly (to rounding).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from wheelrail.receptance import TrackParameters
+    >>> p = TrackParameters()
+    >>> q = local_flexibility(p, np.array([0.075]))
+    >>> c_mid = np.polynomial.polynomial.polyval(0.5, q[0])
+    >>> shear = 0.075 / (4 * p.kappa * p.G * p.A)  # a clamped shear beam, P L / 4 kGA
+    >>> bool(abs(c_mid / shear - 1) < 0.01)  # a shear-dominated element (phi = 56)
+    True
+    """
+    ei = params.E * params.I
+    kga = params.kappa * params.G * params.A
+    le = np.asarray(element_length, dtype=float)
+    out = np.empty((le.size, 7))
+    xs = np.linspace(0.0, 1.0, 13)
+    cache: dict[float, np.ndarray] = {}
+    for e, length in enumerate(le):
+        key = float(length)
+        if key not in cache:
+            c = np.array([_clamped_deflection(x, key, ei, kga) for x in xs])
+            cache[key] = np.polynomial.polynomial.polyfit(xs, c, 6)
+        out[e] = cache[key]
+    return out
 
 
 def free_length(track: DiscreteTrack) -> tuple[float, float]:

@@ -103,9 +103,7 @@ def _clamped_deflection(xi: float, le: float, ei: float, kga: float) -> float:
     b0 = compatibility(0.0, 0.0)
     mat = np.column_stack([compatibility(1.0, 0.0) - b0, compatibility(0.0, 1.0) - b0])
     m0, r = np.linalg.solve(mat, -b0)
-    return -integral(lambda x: moment(x, m0, r) * (x - a), a, le) / ei - (r - 1.0) * (
-        le - a
-    ) / kga
+    return -integral(lambda x: moment(x, m0, r) * (x - a), a, le) / ei - (r - 1.0) * (le - a) / kga
 
 
 def local_flexibility(params: Any, element_length: np.ndarray) -> np.ndarray:

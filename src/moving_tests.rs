@@ -19,7 +19,11 @@ struct Beam {
 }
 
 fn beam(n_el: usize, n_modes: usize, zeta: f64) -> Beam {
-    let (l, ei, mu) = (10.0, 6.4e6, 60.0);
+    beam_of(10.0, n_el, n_modes, zeta)
+}
+
+fn beam_of(l: f64, n_el: usize, n_modes: usize, zeta: f64) -> Beam {
+    let (ei, mu) = (6.4e6, 60.0);
     let node_x: Vec<f64> = (0..=n_el).map(|i| l * i as f64 / n_el as f64).collect();
     let n = node_x.len();
     let amp = (2.0 / (mu * l)).sqrt();
@@ -415,4 +419,41 @@ fn pass_timing() {
         ns(t1 - t0) / b.modes.len() as f64,
         ns(t2 - t1)
     );
+}
+
+#[test]
+#[ignore = "timing, run by hand: cargo test --release --lib moving::tests::run_timing -- --ignored --nocapture"]
+fn run_timing() {
+    // The whole step loop (paper case's wheel and contact, Table 2's lateral blocks) on a 40 m
+    // beam's 330 modes, with and without a local flexibility (the implicit contact).
+    let mut b = beam_of(40.0, 400, 330, 0.02);
+    let r = vec![0.0; 55_001];
+    let op = Operating::default();
+    for local in [false, true] {
+        if local {
+            b.modes.local = vec![[0.0, 3e-10, -3e-10, 0.0, 0.0, 0.0, 0.0]; 400];
+        }
+        let m = MovingModel::new(
+            &TrackModel::paper(crate::track::Realisation::Modal),
+            b.modes.clone(),
+            10.0,
+            op.speed,
+            &Wheel::default(),
+            &Contact::default(),
+            &op,
+        )
+        .unwrap();
+        let opts = RunOptions {
+            check_step: false,
+            ..RunOptions::default()
+        };
+        let mut best = f64::INFINITY;
+        for _ in 0..5 {
+            let t0 = std::time::Instant::now();
+            let s = m.simulate(&r, 2e-6, &opts).unwrap();
+            best = best.min(t0.elapsed().as_secs_f64());
+            assert!(s.vertical_force()[55_000].is_finite());
+        }
+        println!("local {local}: {:.1} ms, {:.0} ns/step", 1e3 * best, 1e9 * best / 55_000.0);
+    }
 }

@@ -232,3 +232,14 @@ def test_paths_into_the_end_zone_and_bad_positions_are_refused(track):
     with pytest.raises(wr.InputError) as e:
         wr.simulate(np.zeros(100), dt, track=track, moving="yes")
     assert e.value.parameter == "moving"
+
+
+def test_other_entry_points_refuse_a_discrete_track_clearly(track):
+    # The ensemble, the linear model and stable_time_step take a TrackModel: a DiscreteTrack is
+    # named, with where it is taken.
+    with pytest.raises(wr.InputError) as e:
+        wr.ensemble(2, seed=1, duration=0.02, track=track)
+    assert e.value.parameter == "track" and "simulate() only" in e.value.reason
+    with pytest.raises(wr.InputError) as e:
+        transfer_functions([100.0], track=track)
+    assert e.value.parameter == "track" and "DiscreteTrack" in e.value.reason

@@ -405,6 +405,14 @@ def track(value: Any, default, cls: type):
     """A ``cls`` (:class:`~wheelrail.TrackModel`; None: ``default()``): its poles were checked
     when it was built.  (The class is passed in: :mod:`wheelrail.track` itself uses this
     module.)"""
+    if value is not None and type(value).__name__ == "DiscreteTrack":
+        # (By name: wheelrail.discrete itself uses this module.)
+        raise _fail(
+            "track",
+            "a DiscreteTrack (the rail on discrete sleepers) is taken by wheelrail.simulate() "
+            "only, where the contact moves over it; the ensemble, the linear model and the "
+            "sweeps need a wheelrail.TrackModel, got DiscreteTrack",
+        )
     return default() if value is None else instance("track", value, cls)
 
 

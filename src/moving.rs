@@ -375,11 +375,15 @@ struct ModeChunk {
     /// R(a), a = h lambda.
     rr: Lanes,
     ri: Lanes,
-    /// G_1, G_2, G_3 (re, im); G_4 = h/6.
-    g: [[Lanes; 2]; 3],
-    /// w (the output weight) and w P_2, w P_3, w P_4 (re, im).
+    /// G_1 (re, im).
+    g1r: Lanes,
+    g1i: Lanes,
+    /// a = h lambda (re, im): G_2, G_3 and P_2..P_4 are formed from it in the pass (a few
+    /// multiplies, cheaper than loading them: the pass is bound by the bytes it reads).
+    ar: Lanes,
+    ai: Lanes,
+    /// w, the output weight.
     w: Lanes,
-    wp: [[Lanes; 2]; 3],
 }
 
 /// The monomial coefficients of the rail displacement of [`LANES`] modes in one element:
@@ -477,12 +481,10 @@ impl<'a> MovingTrack<'a> {
             let w = modes.weight[j];
             ch.rr[l] = cf.r.re;
             ch.ri[l] = cf.r.im;
-            for k in 0..3 {
-                ch.g[k][0][l] = cf.g[k].re;
-                ch.g[k][1][l] = cf.g[k].im;
-                ch.wp[k][0][l] = w * cf.p[k + 1].re;
-                ch.wp[k][1][l] = w * cf.p[k + 1].im;
-            }
+            ch.g1r[l] = cf.g[0].re;
+            ch.g1i[l] = cf.g[0].im;
+            ch.ar[l] = h * modes.lam[j].re;
+            ch.ai[l] = h * modes.lam[j].im;
             ch.w[l] = w;
             a.push(h * modes.lam[j]);
             p.push(cf.p);
@@ -685,6 +687,8 @@ impl<'a> MovingTrack<'a> {
         let x = pos.map(|p| S::splat(p.xi));
         let (f1, f2, f3) = (S::splat(f[0]), S::splat(f[1]), S::splat(f[2]));
         let k1 = S::splat(self.h / 6.0 * f[3]);
+        let (one, half, h6) = (S::splat(1.0), S::splat(0.5), S::splat(self.h / 6.0));
+        let h6f23 = S::splat(self.h / 6.0 * 2.0 * (f[1] + f[2]));
         let mut y = [S::splat(0.0); 4];
         let ld = S::load;
         #[inline(always)]
@@ -713,10 +717,15 @@ impl<'a> MovingTrack<'a> {
             let (b0r, b0i) = eval(&s0[c], x[0]);
             let (bmr, bmi) = eval(&sm[c], x[1]);
             let (b1r, b1i) = eval(&s1[c], x[2]);
-            // The stage inputs: G_1 f_1 phi(s_1) + (G_2 f_2 + G_3 f_3) phi(s_2) + h/6 f_4 phi(s_4).
-            let (k0r, k0i) = (ld(&m.g[0][0]) * f1, ld(&m.g[0][1]) * f1);
-            let kmr = ld(&m.g[1][0]).mul_add(f2, ld(&m.g[2][0]) * f3);
-            let kmi = ld(&m.g[1][1]).mul_add(f2, ld(&m.g[2][1]) * f3);
+            // The stage inputs: G_1 f_1 phi(s_1) + (G_2 f_2 + G_3 f_3) phi(s_2) + h/6 f_4 phi(s_4),
+            // with G_2 f_2 + G_3 f_3 = h/6 (2 (f_2 + f_3) + a ((1 + a/2) f_2 + f_3))
+            // (ClosedFormRk4: G_2 = h/6 (2 + a (1 + a/2)), G_3 = h/6 (2 + a)).
+            let (ar, ai) = (ld(&m.ar), ld(&m.ai));
+            let (k0r, k0i) = (ld(&m.g1r) * f1, ld(&m.g1i) * f1);
+            let (p2r, p2i) = (half.mul_add(ar, one), half * ai); // P_2 = 1 + a/2
+            let (ur, ui) = (p2r.mul_add(f2, f3), p2i * f2);
+            let kmr = h6.mul_add(ar.mul_add(ur, S::splat(0.0) - ai * ui), h6f23);
+            let kmi = h6 * ar.mul_add(ui, ai * ur);
             let inr = k1.mul_add(
                 b1r,
                 kmr.mul_add(
@@ -733,18 +742,24 @@ impl<'a> MovingTrack<'a> {
             let ni = ri.mul_add(zr, rr.mul_add(zi, ini));
             nr.store(zu);
             ni.store(zv);
-            // The next step's Y_k: w Re(phi(s') P_k z').
+            // The next step's Y_k: w Re(P_k phi(s') z'), P_3 = 1 + (a/2) P_2, P_4 = 1 + a P_3.
+            let (har, hai) = (half * ar, half * ai);
+            let p3r = har.mul_add(p2r, one) - hai * p2i;
+            let p3i = har.mul_add(p2i, hai * p2r);
+            let p4r = ar.mul_add(p3r, one) - ai * p3i;
+            let p4i = ar.mul_add(p3i, ai * p3r);
+            let w = ld(&m.w);
             let (b1mr, b1mi) = eval(&s1m[c], x[3]);
             let (b2r, b2i) = eval(&s2[c], x[4]);
             let q1r = b1r * nr - b1i * ni;
-            y[0] = ld(&m.w).mul_add(q1r, y[0]);
+            y[0] = w.mul_add(q1r, y[0]);
             let qmr = b1mr * nr - b1mi * ni;
             let qmi = b1mr.mul_add(ni, b1mi * nr);
-            y[1] = ld(&m.wp[0][0]).mul_add(qmr, y[1]) - ld(&m.wp[0][1]) * qmi;
-            y[2] = ld(&m.wp[1][0]).mul_add(qmr, y[2]) - ld(&m.wp[1][1]) * qmi;
+            y[1] = w.mul_add(p2r.mul_add(qmr, S::splat(0.0) - p2i * qmi), y[1]);
+            y[2] = w.mul_add(p3r.mul_add(qmr, S::splat(0.0) - p3i * qmi), y[2]);
             let q2r = b2r * nr - b2i * ni;
             let q2i = b2r.mul_add(ni, b2i * nr);
-            y[3] = ld(&m.wp[2][0]).mul_add(q2r, y[3]) - ld(&m.wp[2][1]) * q2i;
+            y[3] = w.mul_add(p4r.mul_add(q2r, S::splat(0.0) - p4i * q2i), y[3]);
         }
         let mut out = [0.0; 4];
         S::hsum4(y[0], y[1], y[2], y[3]).store(&mut out);

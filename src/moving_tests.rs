@@ -454,6 +454,10 @@ fn run_timing() {
             best = best.min(t0.elapsed().as_secs_f64());
             assert!(s.vertical_force()[55_000].is_finite());
         }
-        println!("local {local}: {:.1} ms, {:.0} ns/step", 1e3 * best, 1e9 * best / 55_000.0);
+        println!(
+            "local {local}: {:.1} ms, {:.0} ns/step",
+            1e3 * best,
+            1e9 * best / 55_000.0
+        );
     }
 }

@@ -34,6 +34,14 @@ def kernel_modes(modes: Any) -> dict[str, Any]:
     parts (C order), ``weight``, ``node_x``, ``element_phi`` and the per-element
     ``residual_blocks`` ``(n_el, 4, 4)`` (the static flexibility of the modes not kept).  Laid
     out once per modes object (kept while the object lives).
+
+    Examples
+    --------
+    >>> from wheelrail.discrete import DiscreteTrack
+    >>> ss = DiscreteTrack(n_bays=9, elements_per_bay=4, end_bays=2).state_space_modes(fmax=5e3)
+    >>> d = kernel_modes(ss)
+    >>> d["shapes_re"].size == ss.rail_shapes.size, d["local"].size == 7 * ss.element_length.size
+    (True, True)
     """
     key = id(modes)
     hit = _LAYOUTS.get(key)

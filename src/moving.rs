@@ -429,6 +429,11 @@ pub(crate) struct MovingTrack<'a> {
     e_lo: usize,
     /// The element cursor (global index) of the pass's first position.
     cursor: usize,
+    /// phi at s_(n+1) and s_(n+1) + V h/2 (re, im) per chunk from the last pass (ending step n):
+    /// the next pass's shapes at its first two positions, valid for the pass ending step
+    /// `cached_for`.
+    cache: Vec<[Lanes; 4]>,
+    cached_for: usize,
     /// Per mode, for the start of a run and the steps across an element boundary: a = h lambda
     /// and P_k.
     a: Vec<Complex64>,
@@ -550,6 +555,8 @@ impl<'a> MovingTrack<'a> {
             res,
             e_lo,
             cursor: e_lo,
+            cache: vec![[[0.0; LANES]; 4]; nc],
+            cached_for: usize::MAX,
             a,
             p,
         })
@@ -682,6 +689,8 @@ impl<'a> MovingTrack<'a> {
     pub(crate) fn advance<S: F4>(&mut self, z: &mut [f64], n: usize, f: &[f64; 4]) -> [f64; 4] {
         let pos = self.positions(n);
         let nc = self.nc;
+        let cached = self.cached_for == n;
+        self.cached_for = n + 1;
         let sh = |k: usize| &self.shapes[pos[k].e * nc..(pos[k].e + 1) * nc];
         let (s0, sm, s1, s1m, s2) = (sh(0), sh(1), sh(2), sh(3), sh(4));
         let x = pos.map(|p| S::splat(p.xi));
@@ -714,8 +723,13 @@ impl<'a> MovingTrack<'a> {
             let zu: &mut Lanes = zu.try_into().expect("LANES");
             let zv: &mut Lanes = zv.try_into().expect("LANES");
             let (zr, zi) = (ld(zu), ld(zv));
-            let (b0r, b0i) = eval(&s0[c], x[0]);
-            let (bmr, bmi) = eval(&sm[c], x[1]);
+            // phi(s_n) and phi(s_n + V h/2): from the previous pass if it ended step n - 1.
+            let cc = &mut self.cache[c];
+            let ((b0r, b0i), (bmr, bmi)) = if cached {
+                ((ld(&cc[0]), ld(&cc[1])), (ld(&cc[2]), ld(&cc[3])))
+            } else {
+                (eval(&s0[c], x[0]), eval(&sm[c], x[1]))
+            };
             let (b1r, b1i) = eval(&s1[c], x[2]);
             // The stage inputs: G_1 f_1 phi(s_1) + (G_2 f_2 + G_3 f_3) phi(s_2) + h/6 f_4 phi(s_4),
             // with G_2 f_2 + G_3 f_3 = h/6 (2 (f_2 + f_3) + a ((1 + a/2) f_2 + f_3))
@@ -751,6 +765,10 @@ impl<'a> MovingTrack<'a> {
             let w = ld(&m.w);
             let (b1mr, b1mi) = eval(&s1m[c], x[3]);
             let (b2r, b2i) = eval(&s2[c], x[4]);
+            b1r.store(&mut cc[0]);
+            b1i.store(&mut cc[1]);
+            b1mr.store(&mut cc[2]);
+            b1mi.store(&mut cc[3]);
             let q1r = b1r * nr - b1i * ni;
             y[0] = w.mul_add(q1r, y[0]);
             let qmr = b1mr * nr - b1mi * ni;
@@ -790,14 +808,18 @@ impl<'a> MovingTrack<'a> {
 /// leaves it, which rounding alone could cause). A negative kappa (a residual that stiffens, from
 /// rounding of a near-complete mode set) keeps h increasing while 1 + 1.5 kappa sqrt(d) > 0,
 /// which holds for any |c| far below the Hertz flexibility; the root is bracketed in [d0, 2 d0].
+/// From a guess left of the root the first step overshoots to its right (convexity), and the
+/// iteration proceeds from there as from d0.
 #[inline(always)]
-fn series_approach(d0: f64, kappa: f64) -> f64 {
+fn series_approach(d0: f64, kappa: f64, guess: f64) -> f64 {
     let (mut lo, mut hi) = if kappa >= 0.0 {
         (0.0, d0)
     } else {
         (d0, 2.0 * d0)
     };
-    let mut d = d0;
+    // Start from the guess (the approach with the previous stage's force: within a step's change
+    // of the root, so that two iterations reach rounding) if it lies in the bracket.
+    let mut d = if guess > lo && guess <= hi { guess } else { d0 };
     for _ in 0..60 {
         let sq = d.sqrt();
         let h = d + kappa * d * sq - d0;
@@ -1035,18 +1057,20 @@ impl MovingModel {
         };
         // The contact at stage k with the residual flexibility c in series (implicit in f_v).
         #[allow(clippy::too_many_arguments)]
-        let sample = |w: &W, k: usize, xr: f64, yr: f64, th: f64, m: &[f64], r: f64, c: f64| {
-            let s = w.sample(model, k, xr, yr, th, m, r);
-            if c == 0.0 {
-                return s;
-            }
-            let d0 = s.xwc - xr - r;
-            if d0 <= 0.0 {
-                return s; // no contact: f_v = 0 and the residual carries nothing
-            }
-            let d = series_approach(d0, c * model.law.ch);
-            w.sample(model, k, xr + (d0 - d), yr, th, m, r)
-        };
+        // `fp`: the previous stage's f_v, for the solver's first guess.
+        let sample =
+            |w: &W, k: usize, xr: f64, yr: f64, th: f64, m: &[f64], r: f64, c: f64, fp: f64| {
+                let s = w.sample(model, k, xr, yr, th, m, r);
+                if c == 0.0 {
+                    return s;
+                }
+                let d0 = s.xwc - xr - r;
+                if d0 <= 0.0 {
+                    return s; // no contact: f_v = 0 and the residual carries nothing
+                }
+                let d = series_approach(d0, c * model.law.ch, d0 - c * fp);
+                w.sample(model, k, xr + (d0 - d), yr, th, m, r)
+            };
         for i in 0..steps {
             let pass = i > 0;
             let mut sums = step.sums::<S>();
@@ -1055,7 +1079,8 @@ impl MovingModel {
             let (r0, r1) = (roughness[i], roughness[i + 1]);
             let rh = 0.5 * (r0 + r1);
             // Stage 1 at (t_i, x): this is sample i.
-            let s1 = sample(&w, 0, y.x[0] + yv[0], y.y[0], y.theta, xm, r0, av.c[0]);
+            let fp = if pass { prev.fv[3] } else { model.load };
+            let s1 = sample(&w, 0, y.x[0] + yv[0], y.y[0], y.theta, xm, r0, av.c[0], fp);
             model.guard(&s1, i, dt, limit)?;
             obs.observe(i, &s1);
             (f.fv[0], f.fl[0]) = (s1.fv, s1.fl);
@@ -1069,7 +1094,17 @@ impl MovingModel {
             }
             // Stage 2 at (t_i + dt/2, x + dt/2 k1), the contact at s_i + V dt/2.
             let (xr, yr) = step.stage_outputs(1, &y, &f);
-            let s2 = sample(&w, 1, xr + vert(1, &yv, &av, &f), yr, 0.0, &zm, rh, av.c[1]);
+            let s2 = sample(
+                &w,
+                1,
+                xr + vert(1, &yv, &av, &f),
+                yr,
+                0.0,
+                &zm,
+                rh,
+                av.c[1],
+                s1.fv,
+            );
             (f.fv[1], f.fl[1]) = (s2.fv, s2.fl);
             w.record(1, &s2);
             let k = model.mech_derivative(&zm, &s2, model.load);
@@ -1080,7 +1115,17 @@ impl MovingModel {
             }
             // Stage 3 at (t_i + dt/2, x + dt/2 k2).
             let (xr, yr) = step.stage_outputs(2, &y, &f);
-            let s3 = sample(&w, 2, xr + vert(2, &yv, &av, &f), yr, 0.0, &zm, rh, av.c[2]);
+            let s3 = sample(
+                &w,
+                2,
+                xr + vert(2, &yv, &av, &f),
+                yr,
+                0.0,
+                &zm,
+                rh,
+                av.c[2],
+                s2.fv,
+            );
             (f.fv[2], f.fl[2]) = (s3.fv, s3.fl);
             w.record(2, &s3);
             let k = model.mech_derivative(&zm, &s3, model.load);
@@ -1092,7 +1137,17 @@ impl MovingModel {
             }
             // Stage 4 at (t_i + dt, x + dt k3), the contact at s_(i+1).
             let (xr, yr) = step.stage_outputs(3, &y, &f);
-            let s4 = sample(&w, 3, xr + vert(3, &yv, &av, &f), yr, 0.0, &zm, r1, av.c[3]);
+            let s4 = sample(
+                &w,
+                3,
+                xr + vert(3, &yv, &av, &f),
+                yr,
+                0.0,
+                &zm,
+                r1,
+                av.c[3],
+                s3.fv,
+            );
             (f.fv[3], f.fl[3]) = (s4.fv, s4.fl);
             w.record(3, &s4);
             let k = model.mech_derivative(&zm, &s4, model.load);
@@ -1124,6 +1179,7 @@ impl MovingModel {
             xm,
             roughness[steps],
             av.c[0],
+            prev.fv[3],
         );
         model.guard(&s, steps, dt, limit)?;
         if let Some(j) = x.iter().chain(z.iter()).position(|v| !v.is_finite()) {

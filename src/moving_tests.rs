@@ -368,7 +368,12 @@ fn series_approach_solves_hertz_with_a_series_spring() {
     let ch = 93.7e9;
     for d0 in [1e-7, 1.04e-4, 3e-4] {
         for c in [0.0, 1e-13, 1e-11, 1e-9, 1e-8, -1e-12] {
-            let d = series_approach(d0, c * ch);
+            // From d0, and from guesses on either side of the root.
+            let d = series_approach(d0, c * ch, d0);
+            for g in [0.5 * d, 0.999 * d, 1.001 * d, 2.0 * d0] {
+                let dg = series_approach(d0, c * ch, g);
+                assert!((dg - d).abs() <= 1e-14 * d0, "guess {g}: {dg} vs {d}");
+            }
             let f = ch * d * d.sqrt();
             // d + c f = d0 to rounding of d0 (a few ulp).
             assert!(

@@ -243,3 +243,18 @@ def test_other_entry_points_refuse_a_discrete_track_clearly(track):
     with pytest.raises(wr.InputError) as e:
         transfer_functions([100.0], track=track)
     assert e.value.parameter == "track" and "DiscreteTrack" in e.value.reason
+
+
+def test_flexible_wheel_on_the_discrete_track(track):
+    # The wheel's modes step beside the rail's: the static start is still an equilibrium (the
+    # wheel modes hold their static deflection), and the contact point's vertical position is
+    # the rail's plus the static Hertz approach.
+    wheel = wr.Wheel(modes=wr.wheel_920())
+    res = wr.simulate(
+        np.zeros(2001), 2e-6, track=track, wheel=wheel, position=0.5, moving=False, settle=0.0
+    )
+    # Rounding of the rail's and the wheel's modal sums: 1e-9 of W.
+    assert np.max(np.abs(res.vertical_force - W)) <= 1e-9 * W
+    d0 = (W / wr.Contact().hertz_constant) ** (2 / 3)
+    approach = res.wheel_contact_vertical - res.rail_vertical
+    assert np.allclose(approach, d0, rtol=1e-9, atol=0)

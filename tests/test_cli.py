@@ -99,6 +99,27 @@ def test_simulate_options_reach_the_model(tmp_path):
     assert np.max(np.abs(forces["on"])) > 0.0
 
 
+def test_simulate_on_discrete_sleepers(tmp_path):
+    """--sleepers runs the contact over a DiscreteTrack; the ensemble refuses it, naming it."""
+    out = tmp_path / "sleepers.npz"
+    p = run(
+        "simulate", "--sleepers", "9", "--end-bays", "2", "--position", "0.5",
+        "--duration", "0.01", "--dt", "4e-6", "--out", str(out),
+    )  # fmt: skip
+    assert p.returncode == 0, p.stderr
+    assert "vertical force:" in p.stdout
+    with np.load(out) as z:
+        assert z["vertical_force"].shape == (2501,)
+    p = run(
+        "ensemble", "-n", "2", "--seed", "1", "--sleepers", "9", "--end-bays", "2",
+        "--out", str(tmp_path / "e"),
+    )  # fmt: skip
+    assert p.returncode == 2
+    assert "DiscreteTrack" in p.stderr and "simulate() only" in p.stderr
+    p = run("simulate", "--sleepers", "9", "--track", "missing.csv")
+    assert p.returncode == 2 and "sleepers" in p.stderr
+
+
 def test_simulate_reads_a_spectrum_csv(tmp_path):
     from wheelrail import CORRUGATED_140
 

@@ -232,6 +232,21 @@ def add_model_options(
         "--realisation", choices=REALISATIONS, default="modal",
         help="time-domain realisation of the track transfer functions (default: modal)",
     )  # fmt: skip
+    t.add_argument(
+        "--sleepers", metavar="N_BAYS", type=int, default=None,
+        help="the rail on N_BAYS bays of discrete sleepers (wheelrail.DiscreteTrack, Table 1 per "
+        "support), the contact moving over it; 'simulate' only (docs/discrete.md)",
+    )  # fmt: skip
+    t.add_argument(
+        "--end-bays", metavar="N", type=int, default=None,
+        help="with --sleepers: bays of absorbing end zone at each end (default: "
+        "DiscreteTrack's, 10)",
+    )  # fmt: skip
+    t.add_argument(
+        "--position", metavar="X", type=float, default=0.0,
+        help="with --sleepers: where the contact starts, a fraction of the central bay from a "
+        "sleeper (default 0: above a sleeper)",
+    )  # fmt: skip
 
 
 def model_from_args(args: argparse.Namespace) -> dict:
@@ -247,7 +262,17 @@ def model_from_args(args: argparse.Namespace) -> dict:
     """
     from .track import TrackModel
 
-    if args.track is None:
+    sleepers = getattr(args, "sleepers", None)
+    if sleepers is not None:
+        from .discrete import DiscreteTrack
+
+        if args.track is not None:
+            raise validation.error(
+                "sleepers", f"and --track are two tracks: give one, got --track {args.track}"
+            )
+        end = {} if args.end_bays is None else {"end_bays": args.end_bays}
+        track = DiscreteTrack(n_bays=sleepers, **end)
+    elif args.track is None:
         track = TrackModel.paper(realisation=args.realisation)
     else:
         from .fitting import fit_track_csv
@@ -524,6 +549,8 @@ def _cmd_simulate(args) -> int:
         bandwidth=args.bandwidth, cutoff=args.cutoff, fade_in=args.fade_in,
     )  # fmt: skip
     outputs = None if args.outputs is None else [n.strip() for n in args.outputs.split(",")]
+    if args.sleepers is not None:
+        model["position"] = args.position
     result = simulate(roughness, args.dt, outputs=outputs, every=args.every, **model)
     print(result.summary())
     if args.out is not None:

@@ -13,7 +13,11 @@ The eigen-solve of the track is done once, before timing (it is cached on the tr
 timed call is the whole ``simulate()`` (layout, per-run setup of the shapes on the path, the
 step loop, the outputs).  The two are interleaved, run by run.  Prints the number of modes,
 min / median / max wall time per run, ns per step and ns per mode per step, and the ratio.
-Target (issue 16): <= 100 ms per run.  Run: ``python benches/bench_discrete.py [--repeats 15]``.
+``--breakdown`` adds two variants to the interleaving: the contact held at its start (no
+shapes to set up along the path) and the contact without its series flexibility (the static
+residual and the local element part dropped: the Hertz law explicit again), whose differences
+from the full run give those parts' cost.  Target (issue 16): <= 100 ms per run.
+Run: ``python benches/bench_discrete.py [--repeats 15] [--breakdown]``.
 """
 
 from __future__ import annotations
@@ -23,8 +27,9 @@ import statistics
 import time
 
 import wheelrail as wr
+import wheelrail.simulation as simulation
 from wheelrail.discrete import DiscreteTrack
-from wheelrail.moving import MOVING_FMAX
+from wheelrail.moving import MOVING_FMAX, kernel_modes
 
 DT = 2e-6
 DURATION = 0.11
@@ -40,6 +45,7 @@ def main():
     parser.add_argument("--n-bays", type=int, default=25)
     parser.add_argument("--end-bays", type=int, default=4)
     parser.add_argument("--elements-per-bay", type=int, default=16)
+    parser.add_argument("--breakdown", action="store_true")
     args = parser.parse_args()
 
     r = wr.generate(wr.CORRUGATED_140, DT, DURATION, seed=1, fade_in=0.005)
@@ -58,11 +64,29 @@ def main():
     def continuous():
         return wr.simulate(r, DT)
 
-    discrete()
-    continuous()  # warm-up (caches, page faults)
-    times = {"discrete": [], "continuous": []}
+    def held():
+        return wr.simulate(r, DT, track=track, moving=False)
+
+    bare_modes = dict(kernel_modes(modes), residual=None, local=None)
+
+    def explicit():
+        # The same run without the series flexibility at the contact (a benchmark-only switch:
+        # the layout handed to the kernel without the residual and local parts).
+        saved = simulation._moving.kernel_modes
+        simulation._moving.kernel_modes = lambda m: bare_modes
+        try:
+            return wr.simulate(r, DT, track=track)
+        finally:
+            simulation._moving.kernel_modes = saved
+
+    runs = [("discrete", discrete), ("continuous", continuous)]
+    if args.breakdown:
+        runs += [("held contact", held), ("no series c", explicit)]
+    for _, fn in runs:
+        fn()  # warm-up (caches, page faults)
+    times = {name: [] for name, _ in runs}
     for _ in range(args.repeats):
-        for name, fn in (("discrete", discrete), ("continuous", continuous)):
+        for name, fn in runs:
             t0 = time.perf_counter()
             fn()
             times[name].append(time.perf_counter() - t0)
@@ -77,7 +101,7 @@ def main():
         f"(eigen-solve {t_modes:.1f} s, once, not timed)"
     )
     print(f"{'':12s} {'ms min':>8s} {'median':>8s} {'max':>8s}   ns/step (min/median/max)")
-    for name in ("discrete", "continuous"):
+    for name in times:
         lo, med, hi = stats(times[name])
         print(
             f"{name:12s} {1e3 * lo:8.1f} {1e3 * med:8.1f} {1e3 * hi:8.1f}   "
@@ -92,6 +116,14 @@ def main():
         f"{1e9 * (med - c_med) / steps / n_modes:.2f} ns median)"
     )
     print(f"ratio discrete / continuous (median): {med / c_med:.1f}x")
+    if args.breakdown:
+        h_med = stats(times["held contact"])[1]
+        e_med = stats(times["no series c"])[1]
+        print(
+            f"breakdown (medians): shapes along the path {1e3 * (med - h_med):.1f} ms, "
+            f"the implicit contact (series c) {1e3 * (med - e_med):.1f} ms "
+            f"({1e9 * (med - e_med) / steps:.0f} ns/step)"
+        )
     print(f"target <= 100 ms: {'met' if med <= 0.1 else 'NOT met'} (median {1e3 * med:.1f} ms)")
 
 

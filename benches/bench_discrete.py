@@ -4,10 +4,10 @@ The paper case (Figure 8): W = 100 kN, delta = 10 mm, V = 140 km/h, 0.11 s at dt
 (55,000 RK4 steps), roughness from ``CORRUGATED_140``, on
 
 * the continuous track (Table 2, modal realisation; the package's default), and
-* ``DiscreteTrack(n_bays=25, end_bays=4)`` (16 elements per bay, Table 1 per support), the
-  contact moving over it, with its causal modes up to ``wheelrail.moving.MOVING_FMAX``
-  (15 kHz) and the static residual of the rest: the recommended mode set
-  (``docs/discrete.md``, "The moving wheel").
+* ``DiscreteTrack.for_moving_wheel()`` (41 bays with 10 graded end bays, 12 elements per bay,
+  Table 1 per support), the contact moving over it, with its causal modes up to
+  ``wheelrail.moving.MOVING_FMAX`` (7 kHz) and the static residual of the rest: the
+  recommended mode set (``docs/discrete.md``, "The moving wheel").
 
 The eigen-solve of the track is done once, before timing (it is cached on the track); the
 timed call is the whole ``simulate()`` (layout, per-run setup of the shapes on the path, the
@@ -42,17 +42,20 @@ def stats(times):
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeats", type=int, default=15)
-    parser.add_argument("--n-bays", type=int, default=25)
-    parser.add_argument("--end-bays", type=int, default=4)
-    parser.add_argument("--elements-per-bay", type=int, default=16)
+    parser.add_argument("--n-bays", type=int, default=None, help="default: for_moving_wheel's")
+    parser.add_argument("--end-bays", type=int, default=None)
+    parser.add_argument("--elements-per-bay", type=int, default=None)
     parser.add_argument("--breakdown", action="store_true")
     args = parser.parse_args()
 
     r = wr.generate(wr.CORRUGATED_140, DT, DURATION, seed=1, fade_in=0.005)
     steps = r.size - 1
-    track = DiscreteTrack(
-        n_bays=args.n_bays, end_bays=args.end_bays, elements_per_bay=args.elements_per_bay
-    )
+    given = {
+        "n_bays": args.n_bays,
+        "end_bays": args.end_bays,
+        "elements_per_bay": args.elements_per_bay,
+    }
+    track = DiscreteTrack.for_moving_wheel(**{k: v for k, v in given.items() if v is not None})
     t0 = time.perf_counter()
     modes = track.state_space_modes(fmax=MOVING_FMAX)
     t_modes = time.perf_counter() - t0

@@ -38,30 +38,34 @@ def track():
 
 def _exact_static(track, x):
     """The static deflection under a unit load at fraction x of the central bay, m/N: the FE
-    nodal solution for the consistent load plus the clamped-element part (moving.py)."""
-    ss = track.state_space_modes(fmax=MOVING_FMAX)
-    s = float(track.position(x))
-    e = min(int(np.searchsorted(ss.node_x, s, side="right")) - 1, ss.element_length.size - 1)
-    xi = (s - ss.node_x[e]) / ss.element_length[e]
-    q = local_flexibility(track.params, ss.element_length[e : e + 1])[0]
-    return track.static_receptance(position=x) + np.polynomial.polynomial.polyval(xi, q)
+    nodal solution for the consistent load plus the loaded element's clamped part
+    (``DiscreteTrack.static_receptance``, exact statics)."""
+    return float(track.static_receptance(position=x))
 
 
 def test_local_flexibility_is_the_finer_mesh():
     # The interdependent elements are exact for nodal loads: a load at mid-element of an
     # 8-element bay is at a node of a 16-element bay, where the FE static solution is exact.
-    # The coarse mesh plus the clamped-element flexibility must give the same deflection.
+    # The kernel's clamped-element polynomial (moving.local_flexibility, by Castigliano) added to
+    # the coarse mesh's nodal solution must give the same deflection; and it must equal the
+    # track's own interior flexibility (DiscreteTrack, by condensing the split element's
+    # stiffness: an independent derivation).
     coarse = DiscreteTrack(n_bays=21, end_bays=4, elements_per_bay=8)
     fine = DiscreteTrack(n_bays=21, end_bays=4, elements_per_bay=16)
     le = coarse.spacing / 8
     q = local_flexibility(coarse.params, np.array([le]))[0]
+    local = np.polynomial.polynomial.polyval(0.5, q)
     for x in (1 / 16, 5 / 16, 7 / 16):
-        got = coarse.static_receptance(position=x) + np.polynomial.polynomial.polyval(0.5, q)
+        interior, _ = coarse._interior(float(coarse.position(x)))
+        # Two closed forms of the same quantity; the polynomial is fitted through 13 exact
+        # points of a degree-6 polynomial: rounding only.
+        assert local == pytest.approx(interior, rel=1e-9)
+        nodal = coarse.static_receptance(position=x) - interior
         want = fine.static_receptance(position=x)
         # Both exact statics of the same beam: sparse-solve rounding (~1e-12) only.
-        assert got == pytest.approx(want, rel=1e-9)
+        assert nodal + local == pytest.approx(want, rel=1e-9)
         # And the local part is not negligible: ~1 % of the deflection (the kinks it removes).
-        assert np.polynomial.polynomial.polyval(0.5, q) > 5e-3 * want
+        assert local > 5e-3 * want
 
 
 @pytest.mark.parametrize("x", [0.0, 0.3, 0.5])
@@ -97,11 +101,14 @@ def test_fixed_contact_is_the_linear_model(track, x, f0):
     # V = 0 at a fixed position: the small-amplitude response to a sinusoidal roughness against
     # the linear frequency-domain model (wheelrail.linear, offset and lateral coupling as the
     # paper's) with H_v the discrete track's modal receptance there (kept modes + residual).
-    dt, n, a = 2e-6, 50001, 5e-8
+    # The start-up transient decays with the least damped mode, the pinned-pinned one (1048 Hz,
+    # zeta = 0.0063 with the viscous pads referred to 1060 Hz: 42 1/s); after 0.1 s it is
+    # e^-4.2 of its start, so the fit takes 0.1-0.2 s.
+    dt, n, a = 2e-6, 100001, 5e-8
     t = np.arange(n) * dt
     r = a * np.sin(2 * np.pi * f0 * t)
     res = wr.simulate(r, dt, track=track, position=x, moving=False)
-    sel = t >= 0.06
+    sel = t >= 0.1
     basis = np.column_stack(
         [np.cos(2 * np.pi * f0 * t[sel]), np.sin(2 * np.pi * f0 * t[sel]), np.ones(sel.sum())]
     )
@@ -111,8 +118,8 @@ def test_fixed_contact_is_the_linear_model(track, x, f0):
     object.__setattr__(paper, "vertical", _Receptance(track.state_space_modes(fmax=MOVING_FMAX), x))
     want = transfer_functions([f0], track=paper).vertical_force[0] * (-1j * a)
     # Differences: the Hertz law's cubic term on the fundamental, (a / d0)^2 ~ 2e-7; RK4's
-    # (w dt)^4 / 120 ~ 2e-9 at 2 kHz; what is left of the start-up transient after 60 ms (the
-    # pinned-pinned mode rings longest): measured 6e-5. 5e-4 in amplitude, 0.03 degrees.
+    # (w dt)^4 / 120 ~ 2e-9 at 2 kHz; what is left of the start-up transient after 0.1 s:
+    # measured <= 9e-5 and 0.003 degrees. 5e-4 in amplitude, 0.03 degrees.
     assert abs(got) == pytest.approx(abs(want), rel=5e-4)
     assert abs(np.degrees(np.angle(got / want))) <= 0.03
 

@@ -235,8 +235,9 @@ def add_model_options(
     )  # fmt: skip
     t.add_argument(
         "--sleepers", metavar="N_BAYS", type=int, default=None,
-        help="the rail on N_BAYS bays of discrete sleepers (wheelrail.DiscreteTrack, Table 1 per "
-        "support), the contact moving over it; 'simulate' only (docs/discrete.md)",
+        help="the rail on N_BAYS bays of discrete sleepers (DiscreteTrack.for_moving_wheel: "
+        "Table 1 per support, 12 elements per bay; 41 is its default), the contact moving over "
+        "it; 'simulate' only (docs/discrete.md)",
     )  # fmt: skip
     t.add_argument(
         "--end-bays", metavar="N", type=int, default=None,
@@ -272,7 +273,7 @@ def model_from_args(args: argparse.Namespace) -> dict:
                 "sleepers", f"and --track are two tracks: give one, got --track {args.track}"
             )
         end = {} if args.end_bays is None else {"end_bays": args.end_bays}
-        track = DiscreteTrack(n_bays=sleepers, **end)
+        track = DiscreteTrack.for_moving_wheel(n_bays=sleepers, **end)
     elif args.track is None:
         track = TrackModel.paper(realisation=args.realisation)
     else:

@@ -15,7 +15,7 @@ from typing import Any
 import numpy as np
 
 from .discrete import DiscreteTrack, pinned_pinned_frequency
-from .moving import MOVING_FMAX, local_flexibility
+from .moving import MOVING_FMAX
 from .paper import SPEED
 from .roughness import CORRUGATED_140, generate
 from .simulation import simulate
@@ -34,10 +34,10 @@ def _figure(**kwargs):
 def static_deflection(track: DiscreteTrack, x: Any) -> np.ndarray:
     """The exact static deflection under a unit load at fractions ``x`` of the central bay, m/N.
 
-    The finite-element solution for the consistent load
-    (:meth:`~wheelrail.discrete.DiscreteTrack.static_receptance`) plus the clamped-element part
-    inside the element (:func:`wheelrail.moving.local_flexibility`): the static influence line
-    the moving contact follows at low speed.
+    :meth:`~wheelrail.discrete.DiscreteTrack.static_receptance` at each point (the
+    finite-element solution for the consistent load plus the loaded element's own clamped
+    flexibility, exact statics): the static influence line the moving contact follows at low
+    speed.
 
     Examples
     --------
@@ -48,22 +48,8 @@ def static_deflection(track: DiscreteTrack, x: Any) -> np.ndarray:
     True
     """
     xs = np.atleast_1d(np.asarray(x, dtype=float))
-    mesh_x = np.concatenate([[0.0], np.cumsum(_element_lengths(track))])
-    le = np.diff(mesh_x)
-    q = local_flexibility(track.params, le)
-    out = np.empty(xs.size)
-    for k, xi in enumerate(xs):
-        s = float(track.position(xi))
-        e = min(int(np.searchsorted(mesh_x, s, side="right")) - 1, le.size - 1)
-        u = (s - mesh_x[e]) / le[e]
-        out[k] = track.static_receptance(position=xi) + np.polynomial.polynomial.polyval(u, q[e])
+    out = np.array([float(track.static_receptance(position=xi)) for xi in xs])
     return out.reshape(np.shape(x))
-
-
-def _element_lengths(track: DiscreteTrack) -> np.ndarray:
-    n = track.elements_per_bay
-    half = np.full(n // 2, 0.5 * track.spacing / (n // 2))
-    return np.concatenate([half] + [np.full(n, b / n) for b in track.bay_lengths] + [half])
 
 
 def plot_smooth_rail_ripple(
@@ -90,7 +76,7 @@ def plot_smooth_rail_ripple(
     >>> len(fig.axes)
     2
     """
-    t = DiscreteTrack(n_bays=25, end_bays=4) if track is None else track
+    t = DiscreteTrack.for_moving_wheel() if track is None else track
     L = t.spacing
     fig = _figure(figsize=(9, 6.5))
     ax_f, ax_u = fig.subplots(2, 1, sharex=True)
@@ -153,7 +139,7 @@ def plot_discrete_paper_case(
     """
     from scipy.signal import welch
 
-    t = DiscreteTrack(n_bays=25, end_bays=4) if track is None else track
+    t = DiscreteTrack.for_moving_wheel() if track is None else track
     r = generate(CORRUGATED_140, dt, duration, seed=seed, fade_in=0.005)
     runs = {"continuous track (Table 2)": simulate(r, dt)}
     for x, name in ((0.0, "above a sleeper"), (0.5, "mid-span")):

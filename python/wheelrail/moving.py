@@ -17,14 +17,16 @@ from typing import Any
 import numpy as np
 
 from . import validation
-from .discrete import DiscreteTrack
+from .discrete import DEFAULT_STATE_SPACE_FMAX, DiscreteTrack
 
 __all__ = ["MOVING_FMAX", "contact_path", "kernel_modes", "free_length", "local_flexibility"]
 
 #: The mode set :func:`wheelrail.simulate` uses on a discrete track by default: the causal
-#: modes up to this frequency, Hz, with the static residual of the rest (``docs/discrete.md``,
-#: "The moving wheel").
-MOVING_FMAX = 15e3
+#: modes up to this frequency, Hz, with the static residual of the rest: the state-space modes'
+#: default (``DiscreteTrack.state_space_modes``, 7 kHz).  On the paper case the force history
+#: with these modes differs from that with the modes to 15 kHz by 0.12 % of its rms dynamic
+#: value (``docs/discrete.md``, "The moving wheel").
+MOVING_FMAX = DEFAULT_STATE_SPACE_FMAX
 
 
 def kernel_modes(modes: Any) -> dict[str, Any]:

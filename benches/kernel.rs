@@ -7,6 +7,7 @@
 
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use std::hint::black_box;
+use wheelrail::batch::{BatchWorkspace, BATCH};
 use wheelrail::contact::Contact;
 use wheelrail::integrate::{Observer, RunOptions, Workspace};
 use wheelrail::model::{Model, Operating, Sample, Wheel};
@@ -137,5 +138,56 @@ fn flexible_wheel(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, paper_case, flexible_wheel);
+/// The batched kernel (four realisations in SIMD lanes, `Model::run_batch`) against four scalar
+/// runs of the same roughness, statistics only; the throughput is per realisation-step, so the
+/// two lines' ns/element compare directly.
+fn batched(c: &mut Criterion) {
+    let dt = 2e-6;
+    let n = 55_001;
+    let lanes: Vec<Vec<f64>> = (0..BATCH)
+        .map(|l| {
+            let r = roughness(n + 37 * l, dt);
+            r[37 * l..].to_vec()
+        })
+        .collect();
+    let model = Model::new(
+        &TrackModel::paper(Realisation::Modal),
+        &Wheel::default(),
+        &Contact::default(),
+        &Operating::default(),
+    )
+    .expect("paper model");
+    let opts = RunOptions {
+        check_step: false,
+        ..RunOptions::default()
+    };
+    let mut g = c.benchmark_group("paper_case_0.11s_x4");
+    g.throughput(Throughput::Elements((BATCH * (n - 1)) as u64));
+    g.sample_size(20);
+    let mut ws = Workspace::new(&model);
+    g.bench_function("scalar_x4/stats_only", |b| {
+        b.iter(|| {
+            let mut peak = 0.0f64;
+            for r in &lanes {
+                let mut o = PeakForce(0.0);
+                model.run(r, dt, &opts, &mut ws, &mut o).unwrap();
+                peak = peak.max(o.0);
+            }
+            black_box(peak)
+        })
+    });
+    let mut bws = BatchWorkspace::new(&model);
+    let refs: Vec<&[f64]> = lanes.iter().map(|r| r.as_slice()).collect();
+    g.bench_function("batch/stats_only", |b| {
+        b.iter(|| {
+            let mut o: [PeakForce; BATCH] = std::array::from_fn(|_| PeakForce(0.0));
+            let out = model.run_batch(&refs, dt, &opts, &mut bws, &mut o).unwrap();
+            assert!(out.iter().all(|r| r.is_ok()));
+            black_box(o.iter().map(|p| p.0).fold(0.0, f64::max))
+        })
+    });
+    g.finish();
+}
+
+criterion_group!(benches, paper_case, flexible_wheel, batched);
 criterion_main!(benches);

@@ -970,7 +970,7 @@ impl Model {
     /// Divergence checks on one sample: non-finite outputs, runaway forces, and the small-mass
     /// mode (the stiffest, growing with f_v^(2/3)) leaving the RK4 stability region.
     #[inline(always)]
-    fn guard(&self, s: &Sample, i: usize, dt: f64, limit: f64) -> Result<()> {
+    pub(crate) fn guard(&self, s: &Sample, i: usize, dt: f64, limit: f64) -> Result<()> {
         let sum = s.fv + s.fl + s.flw + s.xw + s.xr + s.yw + s.yr + s.ym + s.xwc + s.ywc;
         if !sum.is_finite() || s.fv > limit || s.fl.abs() > limit || s.flw.abs() > limit {
             return Err(Error::Diverged {

@@ -14,6 +14,7 @@
 //! tracks, the SIMD vectors and the eigenvalue solver are crate-private: their invariants
 //! (e.g. AVX available wherever an AVX vector exists) are the kernel's to keep.
 
+pub mod batch;
 pub mod contact;
 pub(crate) mod eig;
 pub mod ensemble;

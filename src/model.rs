@@ -57,12 +57,12 @@ impl Default for Operating {
 }
 
 // Indices of the wheel and small-mass states, relative to the end of the track states.
-const XW: usize = 0;
-const VXW: usize = 1;
-const YW: usize = 2;
-const VYW: usize = 3;
-const YM: usize = 4;
-const VM: usize = 5;
+pub(crate) const XW: usize = 0;
+pub(crate) const VXW: usize = 1;
+pub(crate) const YW: usize = 2;
+pub(crate) const VYW: usize = 3;
+pub(crate) const YM: usize = 4;
+pub(crate) const VM: usize = 5;
 /// Number of non-track states.
 pub const MECH_STATES: usize = 6;
 

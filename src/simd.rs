@@ -1,4 +1,4 @@
-//! Four-lane f64 vectors for the modal track loops.
+//! Four-lane f64 vectors for the modal track loops and the batched kernel (`crate::batch`).
 //!
 //! Two implementations of one small trait: [`wide::f64x4`] (portable: SSE2 on x86_64, NEON on
 //! aarch64, scalar elsewhere) and [`Avx`] (x86_64 AVX2 with FMA, used only after runtime
@@ -6,12 +6,18 @@
 //! depend on which implementation ran: `+`, `-` and `*` are single IEEE operations (never
 //! contracted into fused multiply-adds), and [`F4::mul_add`], the one fused operation, is the
 //! correctly rounded IEEE fusedMultiplyAdd in both (the FMA instruction, or `f64::mul_add` lane
-//! by lane), used only where a caller asks for it explicitly.
+//! by lane), used only where a caller asks for it explicitly. The lane-wise comparisons, blends,
+//! `abs` and `sqrt` (correctly rounded, IEEE 754) of the batched kernel are exact too, so a lane
+//! gives the bits of the scalar code that performs the same operations.
+//!
+//! A mask is a vector whose lanes are all ones (true) or all zeros (false), as the AVX compare
+//! instructions produce; [`F4::bits`] packs its lanes' signs into bits 0..4.
 //!
 //! Safety invariant: an [`Avx`] method runs AVX2 and FMA instructions, so it may only be called
 //! where the CPU has both. The module is crate-private (`pub(crate)` in `lib.rs`), so no code
 //! outside the crate can name `Avx` or call `<Avx as F4>::splat`; inside the crate, the only
-//! instantiations with `Avx` are in `integrate::Model::run_avx2` and `run_modal_avx2`, functions
+//! instantiations with `Avx` are in `integrate::Model::run_avx2` and `run_modal_avx2` and in
+//! `batch::Model::run_lanes_avx2`, functions
 //! compiled with `#[target_feature(enable = "avx2,fma")]` and called only after
 //! `is_x86_feature_detected!` has found both "avx2" and "fma". Keep it so: never make this module
 //! or [`Avx`] public.
@@ -32,6 +38,27 @@ pub trait F4:
     fn hsum(self) -> f64;
     /// self * a + b with a single rounding per lane (IEEE fusedMultiplyAdd).
     fn mul_add(self, a: Self, b: Self) -> Self;
+    /// The mask of `self > o`, lane-wise (false where either is NaN, as the scalar `>`).
+    fn gt(self, o: Self) -> Self;
+    /// The mask of `self < o`, lane-wise (false where either is NaN).
+    fn lt(self, o: Self) -> Self;
+    /// With `self` a mask: `a` where it is set, `b` elsewhere.
+    fn select(self, a: Self, b: Self) -> Self;
+    /// Lane-wise bitwise or (of masks).
+    fn or(self, o: Self) -> Self;
+    /// |x| lane-wise (the sign bit cleared, as `f64::abs`).
+    fn abs(self) -> Self;
+    /// The correctly rounded square root lane-wise (as `f64::sqrt`).
+    fn sqrt(self) -> Self;
+    /// Bit l set where lane l of the mask `self` is set (its sign bit).
+    fn bits(self) -> u32;
+    /// The four values.
+    #[inline(always)]
+    fn to_array(self) -> [f64; 4] {
+        let mut a = [0.0; 4];
+        self.store(&mut a);
+        a
+    }
     /// The four horizontal sums [a.hsum(), b.hsum(), c.hsum(), d.hsum()], same rounding.
     #[inline(always)]
     fn hsum4(a: Self, b: Self, c: Self, d: Self) -> Self {
@@ -66,6 +93,57 @@ impl F4 for wide::f64x4 {
             x[i].mul_add(a[i], b[i])
         }))
     }
+    // The portable comparisons and blends go lane by lane through arrays: what they compute is
+    // then plainly the scalar operation (only the AVX2 path is meant to be fast).
+    #[inline(always)]
+    fn gt(self, o: Self) -> Self {
+        let (a, b) = (self.to_array(), o.to_array());
+        wide::f64x4::from(std::array::from_fn::<f64, 4, _>(|i| mask(a[i] > b[i])))
+    }
+    #[inline(always)]
+    fn lt(self, o: Self) -> Self {
+        let (a, b) = (self.to_array(), o.to_array());
+        wide::f64x4::from(std::array::from_fn::<f64, 4, _>(|i| mask(a[i] < b[i])))
+    }
+    #[inline(always)]
+    fn select(self, a: Self, b: Self) -> Self {
+        let (m, a, b) = (self.to_array(), a.to_array(), b.to_array());
+        wide::f64x4::from(std::array::from_fn::<f64, 4, _>(|i| {
+            if m[i].to_bits() >> 63 == 1 {
+                a[i]
+            } else {
+                b[i]
+            }
+        }))
+    }
+    #[inline(always)]
+    fn or(self, o: Self) -> Self {
+        let (a, b) = (self.to_array(), o.to_array());
+        wide::f64x4::from(std::array::from_fn::<f64, 4, _>(|i| {
+            f64::from_bits(a[i].to_bits() | b[i].to_bits())
+        }))
+    }
+    #[inline(always)]
+    fn abs(self) -> Self {
+        let a = self.to_array();
+        wide::f64x4::from(a.map(f64::abs))
+    }
+    #[inline(always)]
+    fn sqrt(self) -> Self {
+        let a = self.to_array();
+        wide::f64x4::from(a.map(f64::sqrt))
+    }
+    #[inline(always)]
+    fn bits(self) -> u32 {
+        let a = self.to_array();
+        (0..4).map(|i| ((a[i].to_bits() >> 63) as u32) << i).sum()
+    }
+}
+
+/// The mask lane of a comparison's result: all ones or all zeros.
+#[inline(always)]
+fn mask(t: bool) -> f64 {
+    f64::from_bits(if t { u64::MAX } else { 0 })
 }
 
 /// AVX vector of four f64.
@@ -135,6 +213,36 @@ mod avx {
         #[inline(always)]
         fn mul_add(self, a: Avx, b: Avx) -> Avx {
             unsafe { Avx(_mm256_fmadd_pd(self.0, a.0, b.0)) }
+        }
+        #[inline(always)]
+        fn gt(self, o: Avx) -> Avx {
+            // Ordered, non-signalling: false where either lane is NaN, as the scalar `>`.
+            unsafe { Avx(_mm256_cmp_pd::<_CMP_GT_OQ>(self.0, o.0)) }
+        }
+        #[inline(always)]
+        fn lt(self, o: Avx) -> Avx {
+            unsafe { Avx(_mm256_cmp_pd::<_CMP_LT_OQ>(self.0, o.0)) }
+        }
+        #[inline(always)]
+        fn select(self, a: Avx, b: Avx) -> Avx {
+            // blendv takes the lane from its second operand where the mask's sign bit is set.
+            unsafe { Avx(_mm256_blendv_pd(b.0, a.0, self.0)) }
+        }
+        #[inline(always)]
+        fn or(self, o: Avx) -> Avx {
+            unsafe { Avx(_mm256_or_pd(self.0, o.0)) }
+        }
+        #[inline(always)]
+        fn abs(self) -> Avx {
+            unsafe { Avx(_mm256_andnot_pd(_mm256_set1_pd(-0.0), self.0)) }
+        }
+        #[inline(always)]
+        fn sqrt(self) -> Avx {
+            unsafe { Avx(_mm256_sqrt_pd(self.0)) }
+        }
+        #[inline(always)]
+        fn bits(self) -> u32 {
+            unsafe { _mm256_movemask_pd(self.0) as u32 }
         }
         #[inline(always)]
         fn hsum4(a: Avx, b: Avx, c: Avx, d: Avx) -> Avx {

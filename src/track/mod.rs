@@ -23,7 +23,9 @@ mod free_decay_tests;
 mod modal;
 
 pub(crate) use companion::{CompanionTrack, FusedStages};
-pub(crate) use modal::{ClosedFormRk4, ModalStep, ModalTrack, StageForces};
+pub(crate) use modal::{
+    ClosedFormRk4, LaneForces, LaneOutputs, ModalStep, ModalTrack, StageForces, PASS_PIECES,
+};
 
 use crate::simd::F4;
 use num_complex::Complex64;

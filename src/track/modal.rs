@@ -3,6 +3,9 @@
 
 use num_complex::Complex64;
 
+mod lanes;
+pub(crate) use lanes::{LaneForces, LaneOutputs, PASS_PIECES};
+
 use crate::error::Result;
 use crate::simd::F4;
 

@@ -1,0 +1,670 @@
+//! Batched stepping: [`BATCH`] realisations of one model (the same track, wheel, contact and
+//! running condition, each with its own roughness) advanced together, one per SIMD lane
+//! (`docs/model.md`, "Batched stepping").
+//!
+//! The scalar kernel ([`Model::run`]) is latency bound: the four RK4 stages of the contact and the
+//! wheel form one chain of dependent operations (a square root among them) per step, while the
+//! modal track's closed-form pass fills the processor's spare throughput. Here every scalar of
+//! that chain (the wheel and small-mass states, the contact-point rail outputs, the Hertz law
+//! with loss of contact, eq. 7, the creep damper, eq. 8 and 11-13, the wheel equations 5-6 and
+//! 8d, the divergence guard) is a vector of the [`BATCH`] realisations, and the track's modal
+//! states are stored per mode x [`BATCH`] lanes, so the chain's latency is paid once for four.
+//!
+//! Each lane performs the scalar kernel's operations in the same order (the same formulas, no
+//! fused multiply-adds where the scalar path has none, the correctly rounded square root of
+//! eq. 7's d^(1/2), the pass's sums reduced over the modes as the scalar `hsum4` does), so every
+//! realisation gives the bits of its own scalar run: its samples, its errors (a lane that
+//! diverges gets the [`Error::Diverged`] of its scalar run, with the same step, time and reason)
+//! and its final state.
+//!
+//! Loss of contact differs per lane: the contact law is evaluated in every lane and blended with
+//! zero where d <= 0 (a mask, no branch). A lane that fails, or pads a short batch, is masked out
+//! of the observer; a failed lane is reset to the static equilibrium with zero roughness for the
+//! rest of the run, so it stays finite and cannot slow the others (the lanes never mix).
+//!
+//! A companion-form track or a flexible wheel runs each realisation through the scalar kernel
+//! instead (same results, no speed-up).
+
+// Index loops in the step loop: iterator adapters and closures called from the AVX2 loop may be
+// compiled without AVX2 and left out of line.
+#![allow(clippy::needless_range_loop)]
+
+use crate::error::{positive, Error, Result};
+use crate::integrate::{validate_input, Observer, RunOptions, Workspace};
+use crate::model::{Dynamics, Model, Sample, VM, VXW, VYW, XW, YM, YW};
+use crate::simd::F4;
+use crate::track::{LaneForces, LaneOutputs, ModalStep, PASS_PIECES};
+
+/// Realisations per batch: the lanes of [`F4`].
+pub const BATCH: usize = 4;
+
+/// One sample of each realisation of a batch: the fields of [`Sample`], lane by lane.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Samples {
+    /// Roughness r, m.
+    pub r: [f64; BATCH],
+    /// f_v, N.
+    pub fv: [f64; BATCH],
+    /// f_l on the rail, N.
+    pub fl: [f64; BATCH],
+    /// f'_l on the wheel, N.
+    pub flw: [f64; BATCH],
+    /// x_w, m.
+    pub xw: [f64; BATCH],
+    /// x_w at the contact point, m.
+    pub xwc: [f64; BATCH],
+    /// x_r at the contact point, m.
+    pub xr: [f64; BATCH],
+    /// y_w, m.
+    pub yw: [f64; BATCH],
+    /// y_w at the contact point, m.
+    pub ywc: [f64; BATCH],
+    /// y_r at the contact point, m.
+    pub yr: [f64; BATCH],
+    /// theta_r, rad.
+    pub theta: [f64; BATCH],
+    /// y_m, m.
+    pub ym: [f64; BATCH],
+    /// k_T, N/m.
+    pub kt: [f64; BATCH],
+    /// c, N s/m.
+    pub c: [f64; BATCH],
+}
+
+impl Samples {
+    /// The sample of lane `l`.
+    #[inline(always)]
+    pub fn lane(&self, l: usize) -> Sample {
+        Sample {
+            r: self.r[l],
+            fv: self.fv[l],
+            fl: self.fl[l],
+            flw: self.flw[l],
+            xw: self.xw[l],
+            xwc: self.xwc[l],
+            xr: self.xr[l],
+            yw: self.yw[l],
+            ywc: self.ywc[l],
+            yr: self.yr[l],
+            theta: self.theta[l],
+            ym: self.ym[l],
+            kt: self.kt[l],
+            c: self.c[l],
+        }
+    }
+
+    /// Set lane `l` to `s`.
+    fn set_lane(&mut self, l: usize, s: &Sample) {
+        self.r[l] = s.r;
+        self.fv[l] = s.fv;
+        self.fl[l] = s.fl;
+        self.flw[l] = s.flw;
+        self.xw[l] = s.xw;
+        self.xwc[l] = s.xwc;
+        self.xr[l] = s.xr;
+        self.yw[l] = s.yw;
+        self.ywc[l] = s.ywc;
+        self.yr[l] = s.yr;
+        self.theta[l] = s.theta;
+        self.ym[l] = s.ym;
+        self.kt[l] = s.kt;
+        self.c[l] = s.c;
+    }
+}
+
+/// Receives every sample of a batched run (sample i at t = i dt), in order.
+pub trait BatchObserver {
+    /// Sample `i` of the lanes whose bit is set in `live` (bit l: lane l); the other lanes'
+    /// values mean nothing (padding, or a realisation that has failed).
+    fn observe(&mut self, i: usize, s: &Samples, live: u32);
+}
+
+/// One scalar observer per lane: lane l's samples go to `self[l]`, exactly as its scalar run
+/// would send them.
+impl<O: Observer> BatchObserver for [O; BATCH] {
+    #[inline(always)]
+    fn observe(&mut self, i: usize, s: &Samples, live: u32) {
+        for (l, o) in self.iter_mut().enumerate() {
+            if live & (1 << l) != 0 {
+                o.observe(i, &s.lane(l));
+            }
+        }
+    }
+}
+
+/// Preallocated buffers of a batched run (reused from run to run: nothing is allocated while
+/// stepping).
+#[derive(Debug, Clone)]
+pub struct BatchWorkspace {
+    /// The batched state: state j of the scalar layout, lane by lane.
+    x: Vec<[f64; BATCH]>,
+    /// The lanes' roughness, interleaved: `rough[i][l]`.
+    rough: Vec<[f64; BATCH]>,
+    /// The scalar kernel's buffers (for the models it runs realisation by realisation).
+    scalar: Workspace,
+}
+
+impl BatchWorkspace {
+    /// Buffers for `model`.
+    pub fn new(model: &Model) -> BatchWorkspace {
+        BatchWorkspace {
+            x: vec![[0.0; BATCH]; model.len()],
+            rough: Vec::new(),
+            scalar: Workspace::new(model),
+        }
+    }
+
+    /// The final state of lane `l` after a successful run (the scalar layout, as
+    /// [`Workspace::state`]).
+    pub fn state(&self, l: usize) -> Vec<f64> {
+        self.x.iter().map(|v| v[l]).collect()
+    }
+}
+
+/// Lane `l` of one [`Samples`] sent to a [`BatchObserver`]: a scalar run seen as one lane.
+struct OneLane<'a, O> {
+    obs: &'a mut O,
+    lane: usize,
+    samples: Samples,
+}
+
+impl<O: BatchObserver> Observer for OneLane<'_, O> {
+    #[inline(always)]
+    fn observe(&mut self, i: usize, s: &Sample) {
+        self.samples.set_lane(self.lane, s);
+        self.obs.observe(i, &self.samples, 1 << self.lane);
+    }
+}
+
+/// The contact forces of one stage, lane-wise ([`Model::sample`]).
+#[derive(Clone, Copy)]
+struct LaneContact<S> {
+    fv: S,
+    fl: S,
+    flw: S,
+    kt: S,
+    c: S,
+}
+
+/// The wheel and small-mass states x_w, dx_w/dt, y_w, dy_w/dt, y_m, dy_m/dt, lane-wise.
+type Mech<S> = [S; 6];
+
+/// A mask vector with lane l set where bit l of `bits` is.
+#[inline(always)]
+fn lane_mask<S: F4>(bits: u32) -> S {
+    let mut m = [0.0; BATCH];
+    for (l, v) in m.iter_mut().enumerate() {
+        if bits & (1 << l) != 0 {
+            *v = f64::from_bits(u64::MAX);
+        }
+    }
+    S::load(&m)
+}
+
+/// x + h k (one RK4 stage argument), as `integrate::stage_arg`.
+#[inline(always)]
+fn lane_arg<S: F4>(x: &Mech<S>, h: S, k: &Mech<S>) -> Mech<S> {
+    // (Loops, not closures: see `ModalStep::advance_lanes`.)
+    let mut z = *x;
+    for j in 0..6 {
+        z[j] = x[j] + h * k[j];
+    }
+    z
+}
+
+impl Model {
+    /// Run one batch of 1 to [`BATCH`] realisations of this model from static equilibrium, each
+    /// over its own roughness (all of one length, sampled at t = i dt), sending every sample to
+    /// `obs`. Each realisation's samples, errors and final state ([`BatchWorkspace::state`]) are
+    /// those of [`Model::run`] on its roughness, bit for bit.
+    ///
+    /// The outer error is the batch's (a bad `dt`, no realisations or too many, lengths that
+    /// differ, the workspace of another model, or `dt` outside the RK4 stability limit when
+    /// `opts.check_step`); the inner results are the realisations', in order.
+    pub fn run_batch<O: BatchObserver>(
+        &self,
+        roughness: &[&[f64]],
+        dt: f64,
+        opts: &RunOptions,
+        ws: &mut BatchWorkspace,
+        obs: &mut O,
+    ) -> Result<Vec<Result<()>>> {
+        positive("dt", dt)?;
+        if roughness.is_empty() || roughness.len() > BATCH {
+            return Err(Error::param(
+                "roughness",
+                format!(
+                    "a batch holds 1 to {BATCH} realisations, got {}",
+                    roughness.len()
+                ),
+            ));
+        }
+        let n = roughness[0].len();
+        if let Some(r) = roughness.iter().find(|r| r.len() != n) {
+            return Err(Error::param(
+                "roughness",
+                format!(
+                    "the realisations of a batch must have one length, got {n} and {}",
+                    r.len()
+                ),
+            ));
+        }
+        if ws.x.len() != self.len() {
+            return Err(Error::param("workspace", "was made for another model"));
+        }
+        if opts.check_step {
+            self.check_step(dt)?;
+        }
+        let opts = RunOptions {
+            check_step: false,
+            ..opts.clone()
+        };
+        let mut out: Vec<Result<()>> = roughness.iter().map(|r| validate_input(r, dt)).collect();
+        let step = match &self.dynamics {
+            Dynamics::Modal(t) if self.flex.is_none() => t.step(dt),
+            _ => {
+                // The scalar kernel, one realisation after the other.
+                for (l, (r, o)) in roughness.iter().zip(out.iter_mut()).enumerate() {
+                    if o.is_err() {
+                        continue;
+                    }
+                    let mut one = OneLane {
+                        obs: &mut *obs,
+                        lane: l,
+                        samples: Samples::default(),
+                    };
+                    *o = self.run(r, dt, &opts, &mut ws.scalar, &mut one);
+                    if o.is_ok() {
+                        for (x, v) in ws.x.iter_mut().zip(ws.scalar.state()) {
+                            x[l] = *v;
+                        }
+                    }
+                }
+                return Ok(out);
+            }
+        };
+        // Interleave the roughness; padding and invalid lanes get zero roughness.
+        ws.rough.clear();
+        ws.rough.resize(n, [0.0; BATCH]);
+        let mut live = 0;
+        for (l, (r, o)) in roughness.iter().zip(&out).enumerate() {
+            if o.is_ok() {
+                live |= 1 << l;
+                for (v, x) in ws.rough.iter_mut().zip(r.iter()) {
+                    v[l] = *x;
+                }
+            }
+        }
+        if live == 0 {
+            return Ok(out);
+        }
+        let mut errors: [Option<Error>; BATCH] = Default::default();
+        self.run_lanes_dispatch(&step, dt, &opts, ws, obs, live, &mut errors);
+        for (o, e) in out.iter_mut().zip(errors) {
+            if let Some(e) = e {
+                *o = Err(e);
+            }
+        }
+        Ok(out)
+    }
+
+    /// The batched step loop compiled for the widest SIMD the CPU offers (as
+    /// `Model::run_dispatch`: the same bits either way).
+    #[allow(clippy::too_many_arguments)]
+    fn run_lanes_dispatch<O: BatchObserver>(
+        &self,
+        step: &ModalStep,
+        dt: f64,
+        opts: &RunOptions,
+        ws: &mut BatchWorkspace,
+        obs: &mut O,
+        live: u32,
+        errors: &mut [Option<Error>; BATCH],
+    ) {
+        #[cfg(target_arch = "x86_64")]
+        {
+            if !opts.portable_simd
+                && std::arch::is_x86_feature_detected!("avx2")
+                && std::arch::is_x86_feature_detected!("fma")
+            {
+                // SAFETY: the CPU supports AVX2 and FMA, checked just above.
+                return unsafe { self.run_lanes_avx2(step, dt, opts, ws, obs, live, errors) };
+            }
+        }
+        self.run_lanes::<wide::f64x4, O>(step, dt, opts, ws, obs, live, errors)
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,fma")]
+    #[allow(clippy::too_many_arguments)]
+    fn run_lanes_avx2<O: BatchObserver>(
+        &self,
+        step: &ModalStep,
+        dt: f64,
+        opts: &RunOptions,
+        ws: &mut BatchWorkspace,
+        obs: &mut O,
+        live: u32,
+        errors: &mut [Option<Error>; BATCH],
+    ) {
+        self.run_lanes::<crate::simd::Avx, O>(step, dt, opts, ws, obs, live, errors)
+    }
+
+    /// The contact forces of one stage in every lane ([`Model::sample`]): eq. (7), (11), (13)
+    /// from the approach d = x_w - x_r - r, zero where d <= 0 (loss of contact), and eq. (8a-b).
+    #[inline(always)]
+    fn lane_contact<S: F4>(&self, xr: S, yr: S, m: &Mech<S>, r: S) -> LaneContact<S> {
+        let zero = S::splat(0.0);
+        let d = m[XW] - xr - r;
+        let contact = d.gt(zero);
+        // ContactLaw::eval: sq = d^(1/2); f_v = (C_H d) sq, k_T = kt sq, c = c d. The square
+        // root of a negative d is NaN, and blended away.
+        let sq = d.sqrt();
+        let fv = contact.select(S::splat(self.law.ch) * d * sq, zero);
+        let kt = contact.select(S::splat(self.law.kt) * sq, zero);
+        let c = contact.select(S::splat(self.law.c) * d, zero);
+        let (fl, flw) = if self.lateral {
+            (kt * (m[YM] - yr), c * (m[VYW] - m[VM]))
+        } else {
+            (zero, zero)
+        };
+        LaneContact { fv, fl, flw, kt, c }
+    }
+
+    /// d/dt of the wheel and small-mass states ([`Model::mech_derivative`]): eq. (5), (6), (8d).
+    #[inline(always)]
+    fn lane_derivative<S: F4>(&self, m: &Mech<S>, s: &LaneContact<S>) -> Mech<S> {
+        [
+            m[VXW],
+            (S::splat(self.load) - s.fv) * S::splat(self.inv_mwx), // eq. (5)
+            m[VYW],
+            // (-f'_l) M_wy^-1 of the scalar code: IEEE rounding is symmetric in sign, so
+            // f'_l (-M_wy^-1) is the same number.
+            s.flw * S::splat(-self.inv_mwy), // eq. (6)
+            m[VM],
+            (s.flw - s.fl) * S::splat(self.inv_m), // eq. (8d)
+        ]
+    }
+
+    /// The lanes whose sample may fail [`Model::guard`]: a non-finite value, a runaway force, or
+    /// the small-mass mode near the RK4 limit (the guard's own cheap test); the guard itself then
+    /// decides, lane by lane.
+    #[inline(always)]
+    fn lane_suspects<S: F4>(
+        &self,
+        s: &LaneContact<S>,
+        m: &Mech<S>,
+        xr: S,
+        yr: S,
+        dt: f64,
+        limit: S,
+    ) -> u32 {
+        // The guard's sum, in its order (f_v + f_l + f'_l + x_w + x_r + y_w + y_r + y_m + x_wc +
+        // y_wc; rigid wheel: x_wc = x_w, y_wc = y_w).
+        let sum = s.fv + s.fl + s.flw + m[XW] + xr + m[YW] + yr + m[YM] + m[XW] + m[YW];
+        let finite = sum.abs().lt(S::splat(f64::INFINITY)).bits();
+        let runaway =
+            s.fv.gt(limit)
+                .or(s.fl.abs().gt(limit))
+                .or(s.flw.abs().gt(limit))
+                .bits();
+        let mut suspects = (!finite & 0xF) | runaway;
+        if self.lateral {
+            let (dt, one, inv_m) = (S::splat(dt), S::splat(1.0), S::splat(self.inv_m));
+            suspects |= (s.c * dt * inv_m)
+                .gt(one)
+                .or((s.kt * dt * dt * inv_m).gt(one))
+                .bits();
+        }
+        suspects
+    }
+
+    /// [`Model::guard`] on sample `i` of each lane in `suspects`: a failure is the lane's error,
+    /// and takes it out of `live` into `failed`.
+    #[cold]
+    #[allow(clippy::too_many_arguments)]
+    fn guard_lanes(
+        &self,
+        smp: &Samples,
+        i: usize,
+        dt: f64,
+        limit: f64,
+        suspects: u32,
+        live: &mut u32,
+        failed: &mut u32,
+        errors: &mut [Option<Error>; BATCH],
+    ) {
+        for (l, e) in errors.iter_mut().enumerate() {
+            if suspects & *live & (1 << l) != 0 {
+                if let Err(err) = self.guard(&smp.lane(l), i, dt, limit) {
+                    *e = Some(err);
+                    *live &= !(1 << l);
+                    *failed |= 1 << l;
+                }
+            }
+        }
+    }
+
+    /// The lanes' [`Samples`] of one stage.
+    #[inline(always)]
+    fn lane_samples<S: F4>(
+        s: &LaneContact<S>,
+        m: &Mech<S>,
+        xr: S,
+        yr: S,
+        theta: S,
+        r: S,
+    ) -> Samples {
+        let (xw, yw) = (m[XW].to_array(), m[YW].to_array());
+        Samples {
+            r: r.to_array(),
+            fv: s.fv.to_array(),
+            fl: s.fl.to_array(),
+            flw: s.flw.to_array(),
+            xw,
+            xwc: xw,
+            xr: xr.to_array(),
+            yw,
+            ywc: yw,
+            yr: yr.to_array(),
+            theta: theta.to_array(),
+            ym: m[YM].to_array(),
+            kt: s.kt.to_array(),
+            c: s.c.to_array(),
+        }
+    }
+
+    /// The batched step loop: [`Model::run`]'s modal loop (`run_modal_with`, rigid wheel) with
+    /// every scalar a vector of lanes. `live`: the lanes to run; `errors`: each lane's failure.
+    #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
+    fn run_lanes<S: F4, O: BatchObserver>(
+        &self,
+        step: &ModalStep,
+        dt: f64,
+        opts: &RunOptions,
+        ws: &mut BatchWorkspace,
+        obs: &mut O,
+        mut live: u32,
+        errors: &mut [Option<Error>; BATCH],
+    ) {
+        let st = self.static_state();
+        let limit = opts.runaway_factor * self.load;
+        let steps = ws.rough.len() - 1;
+        let (h2, h6, hdt) = (S::splat(0.5 * dt), S::splat(dt / 6.0), S::splat(dt));
+        let (two, zero) = (S::splat(2.0), S::splat(0.0));
+        let vlimit = S::splat(limit);
+        let BatchWorkspace { x, rough, .. } = ws;
+        let (xt, xmb) = x.split_at_mut(self.mech);
+        for (v, s) in xt.iter_mut().zip(&st) {
+            *v = [*s; BATCH];
+        }
+        let mut st_m: Mech<S> = [S::splat(0.0); 6];
+        for (v, s) in st_m.iter_mut().zip(&st[self.mech..]) {
+            *v = S::splat(*s);
+        }
+        let mut xm = st_m;
+        let lp = step.lane_pass();
+        // As the scalar loop: y the current step's stage outputs, d D(z) of the state the pending
+        // pass gives, prev the forces it applies. Every lane starts at the same static state.
+        let (y0, d0) = step.start(&st[..self.mech]);
+        let (y0, d0) = (LaneOutputs::<S>::splat(&y0), LaneOutputs::<S>::splat(&d0));
+        let (mut y, mut d) = (y0, d0);
+        let mut prev = LaneForces::<S> {
+            fv: [zero; 4],
+            fl: [zero; 4],
+        };
+        let rest = LaneForces::<S>::constant(self.load);
+        // Lanes failed in this step, reset at its end.
+        let mut failed = 0u32;
+        for i in 0..steps {
+            let pass = i > 0;
+            let mut sums = step.lane_sums::<S>();
+            let e = step.lane_inputs(&prev);
+            // Piece p of the pass advancing the track from the previous step (see PASS_PIECES).
+            macro_rules! piece {
+                ($p:expr) => {
+                    if pass {
+                        ModalStep::advance_lanes::<S>(&lp, xt, $p, &e, &mut sums);
+                    }
+                };
+            }
+            let mut f = LaneForces::<S> {
+                fv: [zero; 4],
+                fl: [zero; 4],
+            };
+            let (r0, r1) = (S::load(&rough[i]), S::load(&rough[i + 1]));
+            let rh = S::splat(0.5) * (r0 + r1);
+            // Stage 1 at (t_i, x): this is sample i.
+            let (xr, yr) = (y.x[0], y.y[0]);
+            let s1 = self.lane_contact(xr, yr, &xm, r0);
+            let smp = Self::lane_samples(&s1, &xm, xr, yr, y.theta, r0);
+            let suspects = self.lane_suspects(&s1, &xm, xr, yr, dt, vlimit) & live;
+            if suspects != 0 {
+                self.guard_lanes(&smp, i, dt, limit, suspects, &mut live, &mut failed, errors);
+                if live == 0 {
+                    return;
+                }
+            }
+            obs.observe(i, &smp, live);
+            piece!(0);
+            (f.fv[0], f.fl[0]) = (s1.fv, s1.fl);
+            let k = self.lane_derivative(&xm, &s1);
+            let mut accm = k;
+            let zm = lane_arg(&xm, h2, &k);
+            piece!(1);
+            // Stage 2 at (t_i + dt/2, x + dt/2 k1).
+            let (xr, yr) = step.stage_outputs_lanes(1, &y, &f);
+            piece!(2);
+            let s2 = self.lane_contact(xr, yr, &zm, rh);
+            piece!(3);
+            (f.fv[1], f.fl[1]) = (s2.fv, s2.fl);
+            let k = self.lane_derivative(&zm, &s2);
+            for j in 0..6 {
+                accm[j] += two * k[j];
+            }
+            let zm = lane_arg(&xm, h2, &k);
+            piece!(4);
+            // Stage 3 at (t_i + dt/2, x + dt/2 k2).
+            let (xr, yr) = step.stage_outputs_lanes(2, &y, &f);
+            piece!(5);
+            let s3 = self.lane_contact(xr, yr, &zm, rh);
+            piece!(6);
+            (f.fv[2], f.fl[2]) = (s3.fv, s3.fl);
+            let k = self.lane_derivative(&zm, &s3);
+            for j in 0..6 {
+                accm[j] += two * k[j];
+            }
+            let zm = lane_arg(&xm, hdt, &k);
+            piece!(7);
+            // Stage 4 at (t_i + dt, x + dt k3), then x += dt/6 (k1 + 2 k2 + 2 k3 + k4).
+            let (xr, yr) = step.stage_outputs_lanes(3, &y, &f);
+            piece!(8);
+            let s4 = self.lane_contact(xr, yr, &zm, r1);
+            piece!(9);
+            (f.fv[3], f.fl[3]) = (s4.fv, s4.fl);
+            let k = self.lane_derivative(&zm, &s4);
+            for j in 0..6 {
+                xm[j] += h6 * (accm[j] + k[j]);
+            }
+            piece!(10);
+            const _: () = assert!(PASS_PIECES == 11);
+            if pass {
+                d = step.reduce_lanes(&sums);
+            }
+            y = step.next_lanes(&d, &f);
+            prev = f;
+            if failed != 0 {
+                // The failed lanes restart from the static equilibrium (the track at rest under
+                // the static load) with zero roughness: finite, and unobserved.
+                let mask = lane_mask::<S>(failed);
+                for (v, s) in xt.iter_mut().zip(&st) {
+                    for l in 0..BATCH {
+                        if failed & (1 << l) != 0 {
+                            v[l] = *s;
+                        }
+                    }
+                }
+                for r in rough[i + 1..].iter_mut() {
+                    for l in 0..BATCH {
+                        if failed & (1 << l) != 0 {
+                            r[l] = 0.0;
+                        }
+                    }
+                }
+                for (v, s) in xm.iter_mut().zip(&st_m) {
+                    *v = mask.select(*s, *v);
+                }
+                d = d.with_lanes(&d0, mask);
+                for k in 0..4 {
+                    prev.fv[k] = mask.select(rest.fv[k], prev.fv[k]);
+                    prev.fl[k] = mask.select(rest.fl[k], prev.fl[k]);
+                }
+                y = y.with_lanes(&step.next_lanes(&d, &prev), mask);
+                failed = 0;
+            }
+        }
+        if steps > 0 {
+            let mut sums = step.lane_sums::<S>();
+            let e = step.lane_inputs(&prev);
+            for piece in 0..PASS_PIECES {
+                ModalStep::advance_lanes::<S>(&lp, xt, piece, &e, &mut sums);
+            }
+        }
+        let r = S::load(&rough[steps]);
+        let (xr, yr) = (y.x[0], y.y[0]);
+        let s = self.lane_contact(xr, yr, &xm, r);
+        let smp = Self::lane_samples(&s, &xm, xr, yr, y.theta, r);
+        self.guard_lanes(&smp, steps, dt, limit, live, &mut live, &mut failed, errors);
+        let mut xm_a = [[0.0; BATCH]; 6];
+        for (a, v) in xm_a.iter_mut().zip(&xm) {
+            v.store(a);
+        }
+        let xm = xm_a;
+        for l in 0..BATCH {
+            if live & (1 << l) == 0 {
+                continue;
+            }
+            // The scalar kernel's last check: the first non-finite state, in its layout.
+            let bad = xt
+                .iter()
+                .map(|v| v[l])
+                .chain(xm.iter().map(|v| v[l]))
+                .position(|v| !v.is_finite());
+            if let Some(j) = bad {
+                errors[l] = Some(Error::Diverged {
+                    time: steps as f64 * dt,
+                    step: steps,
+                    reason: format!("state {j} is not finite"),
+                });
+                live &= !(1 << l);
+            }
+        }
+        for (v, m) in xmb.iter_mut().zip(&xm) {
+            *v = *m;
+        }
+        if live != 0 {
+            obs.observe(steps, &smp, live);
+        }
+    }
+}

@@ -1,0 +1,308 @@
+//! [`ModalStep`] for [`LANES`] realisations of one track at once (the batched kernel,
+//! `crate::batch`): the same closed-form step, with the realisations in the SIMD lanes instead of
+//! the modes.
+//!
+//! The state is stored as the scalar state is (chunk c: u of its four modes, then v), with every
+//! value a vector of the [`LANES`] realisations. Each function below performs, lane by lane, the
+//! operations of its scalar counterpart in the same order: a coefficient that the scalar pass
+//! loads as a vector over four modes is here broadcast for one mode, and the pass's accumulators
+//! are kept per mode lane ([`LaneSums`]) and reduced as `F4::hsum4` reduces them,
+//! `(l0 + l1) + (l2 + l3)`. So each realisation gets the bits of its own scalar run (the chunks'
+//! padding lanes aside, which the batch skips: see [`LanePass`]).
+
+// Index loops throughout: iterator adapters and closures called from the AVX2 loop may be
+// compiled without AVX2 and left out of line.
+#![allow(clippy::needless_range_loop)]
+
+use super::{ModalStep, StageOutputs, LANES};
+use crate::simd::F4;
+
+/// [`StageOutputs`] per realisation (lane).
+#[derive(Clone, Copy)]
+pub(crate) struct LaneOutputs<S> {
+    /// x_r, stages 1-4.
+    pub(crate) x: [S; 4],
+    /// y_r, stages 1-4.
+    pub(crate) y: [S; 4],
+    /// theta_r, stage 1.
+    pub(crate) theta: S,
+}
+
+impl<S: F4> LaneOutputs<S> {
+    /// The same outputs in every lane.
+    #[inline(always)]
+    pub(crate) fn splat(o: &StageOutputs) -> Self {
+        let mut out = LaneOutputs {
+            x: [S::splat(0.0); 4],
+            y: [S::splat(0.0); 4],
+            theta: S::splat(o.theta),
+        };
+        for k in 0..4 {
+            out.x[k] = S::splat(o.x[k]);
+            out.y[k] = S::splat(o.y[k]);
+        }
+        out
+    }
+
+    /// The lanes of `other` where the mask `mask` is set, else `self`'s.
+    #[inline(always)]
+    pub(crate) fn with_lanes(&self, other: &Self, mask: S) -> Self {
+        let mut out = *self;
+        for k in 0..4 {
+            out.x[k] = mask.select(other.x[k], self.x[k]);
+            out.y[k] = mask.select(other.y[k], self.y[k]);
+        }
+        out.theta = mask.select(other.theta, self.theta);
+        out
+    }
+}
+
+/// The four stage forces of one step per realisation ([`super::StageForces`]).
+#[derive(Clone, Copy)]
+pub(crate) struct LaneForces<S> {
+    /// f_v, stages 1-4.
+    pub(crate) fv: [S; 4],
+    /// f_l, stages 1-4.
+    pub(crate) fl: [S; 4],
+}
+
+impl<S: F4> LaneForces<S> {
+    /// f_v = `fv` and f_l = 0 at every stage and lane.
+    #[inline(always)]
+    pub(crate) fn constant(fv: f64) -> Self {
+        LaneForces {
+            fv: [S::splat(fv); 4],
+            fl: [S::splat(0.0); 4],
+        }
+    }
+}
+
+/// Pieces of the batched pass per step. The batch's stage chain is latency bound like the scalar
+/// one, but the pass is four times longer: placed between the chain's operations in small
+/// pieces (a column or two each), it runs while the chain waits, where long pieces would make
+/// the chain wait for them. (Measured on the paper case: 4 pieces, one per stage, as the scalar
+/// loop has, cost about as much as the chain and the pass one after the other.)
+pub(crate) const PASS_PIECES: usize = 11;
+
+/// The accumulators of [`ModalStep::advance_lanes`]: [signal][stage][mode lane].
+pub(crate) type LaneSums<S> = [[[S; LANES]; 4]; 3];
+
+/// One mode of [`LanePass`]: its coefficients (those of its lane of a [`super::StepChunk`]),
+/// where its u and v are in the state, and its block's input.
+#[derive(Debug, Clone, Copy)]
+struct LaneMode {
+    rr: f64,
+    ri: f64,
+    gr: [f64; 4],
+    gi: [f64; 3],
+    du: [f64; 4],
+    dv: [f64; 4],
+    u: usize,
+    v: usize,
+    input: usize,
+}
+
+/// The modes of one output signal in one mode lane, in chunk order: the terms the scalar pass
+/// adds to accumulator lane `lane` of `signal`, in its order.
+#[derive(Debug, Clone, Copy)]
+struct Column {
+    signal: usize,
+    lane: usize,
+    start: usize,
+    end: usize,
+}
+
+/// The batched pass's table: the track's modes grouped by (output signal, mode lane), in chunk
+/// order within a group, so that a group's four sums stay in registers. The padding lanes of
+/// the chunks are left out: with no input and no output weight their terms are +-0, which leave
+/// the scalar pass's sums unchanged (a sum that starts at +0 is never -0), and their state stays
+/// at zero (the scalar pass keeps it at +-0).
+#[derive(Debug, Clone)]
+pub(crate) struct LanePass {
+    modes: Vec<LaneMode>,
+    columns: Vec<Column>,
+    /// The columns of piece p: `cut[p]..cut[p + 1]`.
+    cut: [usize; PASS_PIECES + 1],
+}
+
+impl ModalStep {
+    /// [`ModalStep::inputs`] per lane.
+    #[inline(always)]
+    pub(crate) fn lane_inputs<S: F4>(&self, f: &LaneForces<S>) -> [[S; 4]; 3] {
+        let (delta, half_h) = (S::splat(self.delta), S::splat(self.half_h));
+        let mut ft = f.fv;
+        for k in 0..4 {
+            ft[k] = f.fv[k] * delta + f.fl[k] * half_h; // eq. (10)
+        }
+        [f.fv, f.fl, ft]
+    }
+
+    /// Zeroed accumulators for [`ModalStep::advance_lanes`].
+    #[inline(always)]
+    pub(crate) fn lane_sums<S: F4>(&self) -> LaneSums<S> {
+        [[[S::splat(0.0); LANES]; 4]; 3]
+    }
+
+    /// The batched pass's table for this step ([`LanePass`]; built once per run).
+    pub(crate) fn lane_pass(&self) -> LanePass {
+        let mut modes = Vec::new();
+        let mut columns = Vec::new();
+        for signal in 0..3 {
+            for lane in 0..LANES {
+                let start = modes.len();
+                for (c, m) in self.chunks.iter().enumerate() {
+                    let (gr, gi) = (m.gr.map(|g| g[lane]), m.gi.map(|g| g[lane]));
+                    let (du, dv) = (m.du.map(|g| g[lane]), m.dv.map(|g| g[lane]));
+                    let inert = gr
+                        .iter()
+                        .chain(&gi)
+                        .chain(&du)
+                        .chain(&dv)
+                        .all(|g| *g == 0.0);
+                    if m.signal != signal || inert {
+                        continue;
+                    }
+                    modes.push(LaneMode {
+                        rr: m.rr[lane],
+                        ri: m.ri[lane],
+                        gr,
+                        gi,
+                        du,
+                        dv,
+                        u: 2 * LANES * c + lane,
+                        v: 2 * LANES * c + LANES + lane,
+                        input: m.input,
+                    });
+                }
+                if modes.len() > start {
+                    columns.push(Column {
+                        signal,
+                        lane,
+                        start,
+                        end: modes.len(),
+                    });
+                }
+            }
+        }
+        // PASS_PIECES pieces of about equal work, at column boundaries.
+        let total = modes.len();
+        let mut cut = [columns.len(); PASS_PIECES + 1];
+        for (p, c) in cut.iter_mut().enumerate().take(PASS_PIECES) {
+            *c = columns
+                .iter()
+                .position(|col| PASS_PIECES * col.start >= p * total)
+                .unwrap_or(columns.len());
+        }
+        LanePass {
+            modes,
+            columns,
+            cut,
+        }
+    }
+
+    /// Piece `piece` (0..[`PASS_PIECES`]) of the pass advancing the batched state `x` by one step under the
+    /// stage inputs `e` ([`ModalStep::lane_inputs`]), each lane exactly as [`ModalStep::advance`]
+    /// advances a scalar state, with the new state's force-free outputs in `sums`.
+    #[inline(always)]
+    pub(crate) fn advance_lanes<S: F4>(
+        pass: &LanePass,
+        x: &mut [[f64; LANES]],
+        piece: usize,
+        e: &[[S; 4]; 3],
+        sums: &mut LaneSums<S>,
+    ) {
+        let zero = S::splat(0.0);
+        for col in &pass.columns[pass.cut[piece]..pass.cut[piece + 1]] {
+            // The column's sums in registers: the scalar pass adds its chunks' terms to the
+            // lane's accumulator in chunk order, starting from zero, as here.
+            let mut acc = [zero; 4];
+            // (No closures here: a closure called from the AVX2 loop may be compiled without
+            // AVX2 and left out of line.)
+            for m in &pass.modes[col.start..col.end] {
+                let e = &e[m.input];
+                let (u, v) = (S::load(&x[m.u]), S::load(&x[m.v]));
+                let (rr, ri) = (S::splat(m.rr), S::splat(m.ri));
+                // The scalar pass's products are (coefficient * input): the same IEEE product.
+                let gu = ((S::splat(m.gr[0]) * e[0] + S::splat(m.gr[1]) * e[1])
+                    + S::splat(m.gr[2]) * e[2])
+                    + S::splat(m.gr[3]) * e[3];
+                let gw = (S::splat(m.gi[0]) * e[0] + S::splat(m.gi[1]) * e[1])
+                    + S::splat(m.gi[2]) * e[2];
+                let nu = (rr * u - ri * v) + gu;
+                let nv = (ri * u + rr * v) + gw;
+                nu.store(&mut x[m.u]);
+                nv.store(&mut x[m.v]);
+                for k in 0..4 {
+                    acc[k] += S::splat(m.du[k]) * nu + S::splat(m.dv[k]) * nv;
+                }
+            }
+            for k in 0..4 {
+                sums[col.signal][k][col.lane] = acc[k];
+            }
+        }
+    }
+
+    /// [`ModalStep::reduce`] per lane.
+    #[inline(always)]
+    pub(crate) fn reduce_lanes<S: F4>(&self, sums: &LaneSums<S>) -> LaneOutputs<S> {
+        let (delta, half_h) = (S::splat(self.delta), S::splat(self.half_h));
+        let zero = S::splat(0.0);
+        let mut out = LaneOutputs {
+            x: [zero; 4],
+            y: [zero; 4],
+            theta: zero,
+        };
+        for k in 0..4 {
+            let [xc, yc, th] = &sums;
+            let th = (th[k][0] + th[k][1]) + (th[k][2] + th[k][3]);
+            out.x[k] = ((xc[k][0] + xc[k][1]) + (xc[k][2] + xc[k][3])) + delta * th; // eq. (9)
+            out.y[k] = ((yc[k][0] + yc[k][1]) + (yc[k][2] + yc[k][3])) + half_h * th;
+            if k == 0 {
+                out.theta = th;
+            }
+        }
+        out
+    }
+
+    /// [`ModalStep::next`] per lane.
+    #[inline(always)]
+    pub(crate) fn next_lanes<S: F4>(
+        &self,
+        d: &LaneOutputs<S>,
+        f: &LaneForces<S>,
+    ) -> LaneOutputs<S> {
+        let mut out = *d;
+        for j in 0..4 {
+            out.theta += S::splat(self.btv[j]) * f.fv[j] + S::splat(self.btl[j]) * f.fl[j];
+        }
+        // Stage k of the scalar `next`'s vectors: (D + (T_0 + T_1)) + (T_2 + T_3),
+        // T_j = B_vj f_vj + B_lj f_lj.
+        for k in 0..4 {
+            let (mut tx, mut ty) = ([out.x[k]; 4], [out.y[k]; 4]);
+            for j in 0..4 {
+                tx[j] = S::splat(self.bxv[j][k]) * f.fv[j] + S::splat(self.bxl[j][k]) * f.fl[j];
+                ty[j] = S::splat(self.byv[j][k]) * f.fv[j] + S::splat(self.byl[j][k]) * f.fl[j];
+            }
+            out.x[k] = (d.x[k] + (tx[0] + tx[1])) + (tx[2] + tx[3]);
+            out.y[k] = (d.y[k] + (ty[0] + ty[1])) + (ty[2] + ty[3]);
+        }
+        out
+    }
+
+    /// [`ModalStep::stage_outputs`] per lane.
+    #[inline(always)]
+    pub(crate) fn stage_outputs_lanes<S: F4>(
+        &self,
+        k: usize,
+        y: &LaneOutputs<S>,
+        f: &LaneForces<S>,
+    ) -> (S, S) {
+        let (mut xr, mut yr) = (y.x[k], y.y[k]);
+        for j in 0..k {
+            let a = &self.a[k][j];
+            xr += S::splat(a[0]) * f.fv[j] + S::splat(a[1]) * f.fl[j];
+            yr += S::splat(a[2]) * f.fv[j] + S::splat(a[3]) * f.fl[j];
+        }
+        (xr, yr)
+    }
+}

@@ -26,6 +26,7 @@ use std::sync::{Arc, Mutex, PoisonError};
 use num_complex::Complex64;
 use rustfft::{Fft, FftPlanner};
 
+use crate::batch::{BatchWorkspace, BATCH};
 use crate::error::{positive, probe, try_filled, try_with_capacity, Error, Result};
 use crate::integrate::{Observer, RunOptions, Workspace};
 use crate::model::{Model, Sample};
@@ -534,14 +535,17 @@ pub struct Outcome {
     pub kept: Vec<Vec<f64>>,
 }
 
-/// Per-thread buffers of an ensemble run (preallocated; nothing is allocated while stepping).
+/// Per-thread buffers of an ensemble run (preallocated; nothing is allocated while stepping):
+/// those of the scalar kernel and of the batched one ([`crate::batch`]), and a roughness series
+/// and the four analysed outputs' windows for each lane of a batch.
 #[derive(Debug, Clone)]
 pub struct EnsembleWorkspace {
     run: Workspace,
+    batch: BatchWorkspace,
     synth: Synthesiser,
     bands: BandAnalyser,
-    roughness: Vec<f64>,
-    window: [Vec<f64>; 4],
+    roughness: [Vec<f64>; BATCH],
+    window: [[Vec<f64>; 4]; BATCH],
 }
 
 /// Records a run: statistics and the band outputs over the window, and any kept series.
@@ -650,16 +654,25 @@ impl Ensemble {
     pub fn workspace(&self) -> Result<EnsembleWorkspace> {
         let window = self.cfg.samples - self.cfg.settle;
         let what = "the statistics window";
+        let series = |n: usize, what: &str| -> Result<[Vec<f64>; 4]> {
+            Ok([
+                try_filled(n, 0.0, what)?,
+                try_filled(n, 0.0, what)?,
+                try_filled(n, 0.0, what)?,
+                try_filled(n, 0.0, what)?,
+            ])
+        };
         Ok(EnsembleWorkspace {
             run: Workspace::new(&self.model),
+            batch: BatchWorkspace::new(&self.model),
             synth: self.synth.try_clone()?,
             bands: self.bands.try_clone()?,
-            roughness: try_filled(self.cfg.samples, 0.0, "the roughness series")?,
+            roughness: series(self.cfg.samples, "the roughness series")?,
             window: [
-                try_filled(window, 0.0, what)?,
-                try_filled(window, 0.0, what)?,
-                try_filled(window, 0.0, what)?,
-                try_filled(window, 0.0, what)?,
+                series(window, what)?,
+                series(window, what)?,
+                series(window, what)?,
+                series(window, what)?,
             ],
         })
     }
@@ -667,40 +680,131 @@ impl Ensemble {
     /// The roughness series of the realisation with `phases` (what [`Ensemble::run_one`] runs).
     pub fn roughness(&self, phases: &[f64], ws: &mut EnsembleWorkspace) -> Result<Vec<f64>> {
         ws.synth
-            .series(&self.cfg.amplitudes, phases, &mut ws.roughness)?;
-        Ok(ws.roughness.clone())
+            .series(&self.cfg.amplitudes, phases, &mut ws.roughness[0])?;
+        Ok(ws.roughness[0].clone())
     }
 
-    /// Synthesise, run and analyse one realisation.
+    /// Synthesise, run and analyse one realisation (the scalar kernel).
     pub fn run_one(&self, phases: &[f64], ws: &mut EnsembleWorkspace) -> Result<Outcome> {
         let cfg = &self.cfg;
         ws.synth
-            .series(&cfg.amplitudes, phases, &mut ws.roughness)?;
-        let kept: Result<Vec<Vec<f64>>> = cfg
-            .keep
-            .iter()
-            .map(|c| try_filled(cfg.samples, 0.0, c.name()))
-            .collect();
-        let mut kept = kept?;
+            .series(&cfg.amplitudes, phases, &mut ws.roughness[0])?;
+        let mut kept = self.kept_buffers()?;
         let mut rec = Recorder {
             start: cfg.settle,
             stats: Statistics::new(self.model.load),
-            window: &mut ws.window,
+            window: &mut ws.window[0],
             keep: &cfg.keep,
             kept: &mut kept,
         };
         self.model
-            .run(&ws.roughness, cfg.dt, &cfg.run, &mut ws.run, &mut rec)?;
+            .run(&ws.roughness[0], cfg.dt, &cfg.run, &mut ws.run, &mut rec)?;
         let summary = rec.stats.summary();
-        let bands = self.bands();
-        let mut band_levels = vec![0.0; BAND_OUTPUTS.len() * bands];
-        let (forces, displacements) = band_levels.split_at_mut(2 * bands);
-        let (fv, fl) = forces.split_at_mut(bands);
-        let (xr, yr) = displacements.split_at_mut(bands);
-        let [w_fv, w_fl, w_xr, w_yr] = &ws.window;
+        self.outcome(&mut ws.bands, &ws.window[0], summary, kept)
+    }
+
+    /// Synthesise, run and analyse up to [`BATCH`] realisations at once in the batched kernel
+    /// ([`Model::run_batch`]): each result is [`Ensemble::run_one`]'s for its phases, bit for
+    /// bit. (More than [`BATCH`] phase vectors are run [`BATCH`] at a time.)
+    pub fn run_lanes(&self, phases: &[&[f64]], ws: &mut EnsembleWorkspace) -> Vec<Result<Outcome>> {
+        if phases.len() > BATCH {
+            return phases
+                .chunks(BATCH)
+                .flat_map(|p| self.run_lanes(p, ws))
+                .collect();
+        }
+        let cfg = &self.cfg;
+        let mut out: Vec<Option<Result<Outcome>>> = phases.iter().map(|_| None).collect();
+        // Synthesise; a lane whose synthesis or buffers fail keeps its error and does not run.
+        // The others run in lanes 0.. of the batch: lane j is realisation run[j].
+        let mut run = Vec::with_capacity(BATCH);
+        let mut kept = Vec::with_capacity(BATCH);
+        for (l, p) in phases.iter().enumerate() {
+            let slot = &mut ws.roughness[run.len()];
+            match ws
+                .synth
+                .series(&cfg.amplitudes, p, slot)
+                .and_then(|()| self.kept_buffers())
+            {
+                Ok(k) => {
+                    run.push(l);
+                    kept.push(k);
+                }
+                Err(e) => out[l] = Some(Err(e)),
+            }
+        }
+        if !run.is_empty() {
+            let EnsembleWorkspace {
+                batch,
+                bands,
+                roughness,
+                window,
+                ..
+            } = ws;
+            let rough: Vec<&[f64]> = roughness[..run.len()].iter().map(Vec::as_slice).collect();
+            let (res, summaries) = {
+                let mut ks = kept.iter_mut();
+                let mut recorder = |w| Recorder {
+                    start: cfg.settle,
+                    stats: Statistics::new(self.model.load),
+                    window: w,
+                    keep: &cfg.keep,
+                    kept: ks.next().map_or(&mut [][..], |k| k.as_mut_slice()),
+                };
+                let [w0, w1, w2, w3] = &mut *window;
+                let mut recs = [recorder(w0), recorder(w1), recorder(w2), recorder(w3)];
+                let res = self
+                    .model
+                    .run_batch(&rough, cfg.dt, &cfg.run, batch, &mut recs);
+                (res, recs.each_ref().map(|r| r.stats.summary()))
+            };
+            match res {
+                Ok(results) => {
+                    for (j, r) in results.into_iter().enumerate() {
+                        let k = std::mem::take(&mut kept[j]);
+                        out[run[j]] =
+                            Some(r.and_then(|()| self.outcome(bands, &window[j], summaries[j], k)));
+                    }
+                }
+                Err(e) => {
+                    for l in &run {
+                        out[*l] = Some(Err(e.clone()));
+                    }
+                }
+            }
+        }
+        out.into_iter()
+            .map(|o| o.expect("every realisation has a result"))
+            .collect()
+    }
+
+    /// Buffers for the kept series of one realisation (allocated fallibly).
+    fn kept_buffers(&self) -> Result<Vec<Vec<f64>>> {
+        let cfg = &self.cfg;
+        cfg.keep
+            .iter()
+            .map(|c| try_filled(cfg.samples, 0.0, c.name()))
+            .collect()
+    }
+
+    /// The outcome of one realisation from its statistics, its four analysed outputs' `window`
+    /// and its kept series: the band levels.
+    fn outcome(
+        &self,
+        bands: &mut BandAnalyser,
+        window: &[Vec<f64>; 4],
+        summary: Summary,
+        kept: Vec<Vec<f64>>,
+    ) -> Result<Outcome> {
+        let nb = self.bands();
+        let mut band_levels = vec![0.0; BAND_OUTPUTS.len() * nb];
+        let (forces, displacements) = band_levels.split_at_mut(2 * nb);
+        let (fv, fl) = forces.split_at_mut(nb);
+        let (xr, yr) = displacements.split_at_mut(nb);
+        let [w_fv, w_fl, w_xr, w_yr] = window;
         let r = BAND_REFERENCES;
-        ws.bands.levels_pair(w_fv, w_fl, r[0], r[1], fv, fl)?;
-        ws.bands.levels_pair(w_xr, w_yr, r[2], r[3], xr, yr)?;
+        bands.levels_pair(w_fv, w_fl, r[0], r[1], fv, fl)?;
+        bands.levels_pair(w_xr, w_yr, r[2], r[3], xr, yr)?;
         Ok(Outcome {
             summary,
             band_levels,
@@ -722,12 +826,19 @@ impl Ensemble {
         if threads == 0 {
             return Err(Error::param("workers", "must be at least 1"));
         }
-        if threads == 1 || phases.len() <= k {
+        let rows: Vec<&[f64]> = phases.chunks(k).collect();
+        let m = rows.len();
+        if m == 1 {
+            // One realisation: the scalar kernel (a batch would step three idle lanes).
             let mut ws = self.workspace()?;
-            return Ok(phases.chunks(k).map(|p| self.run_one(p, &mut ws)).collect());
+            return Ok(vec![self.run_one(rows[0], &mut ws)]);
         }
-        let m = phases.len() / k;
-        let threads = threads.min(m);
+        if threads == 1 || m <= BATCH {
+            let mut ws = self.workspace()?;
+            return Ok(self.run_lanes(&rows, &mut ws));
+        }
+        // Each thread takes BATCH realisations at a time.
+        let threads = threads.min(m.div_ceil(BATCH));
         // One workspace per thread, allocated here (fallibly) before any thread starts.
         let workspaces = (0..threads)
             .map(|_| self.workspace().map(Mutex::new))
@@ -736,8 +847,9 @@ impl Ensemble {
             .num_threads(threads)
             .build()
             .map_err(|e| Error::param("workers", format!("cannot start {threads} threads: {e}")))?;
-        // One workspace per thread (allocated once per batch), realisations handed out in turn
-        // from a counter: dynamic balance, which matters on a shared machine.
+        // One workspace per thread (allocated once per batch), realisations handed out BATCH at
+        // a time from a counter: dynamic balance, which matters on a shared machine. A
+        // realisation's result does not depend on which others share its batch.
         let next = AtomicUsize::new(0);
         let done = Mutex::new(Vec::with_capacity(m));
         pool.scope(|s| {
@@ -746,11 +858,13 @@ impl Ensemble {
                     let mut ws = ws.lock().unwrap_or_else(PoisonError::into_inner);
                     let mut mine = Vec::new();
                     loop {
-                        let i = next.fetch_add(1, Ordering::Relaxed);
+                        let i = next.fetch_add(BATCH, Ordering::Relaxed);
                         if i >= m {
                             break;
                         }
-                        mine.push((i, self.run_one(&phases[i * k..(i + 1) * k], &mut ws)));
+                        let lanes = &rows[i..(i + BATCH).min(m)];
+                        let out = self.run_lanes(lanes, &mut ws);
+                        mine.extend(out.into_iter().enumerate().map(|(j, o)| (i + j, o)));
                     }
                     done.lock()
                         .unwrap_or_else(PoisonError::into_inner)
@@ -1017,6 +1131,54 @@ mod tests {
     }
 
     #[test]
+    fn batched_realisations_are_the_scalar_ones() {
+        // The batched kernel (four realisations in SIMD lanes) against the scalar kernel, one
+        // realisation at a time: identical outcomes (statistics, band levels, kept series),
+        // with lanes that lose contact and lanes that diverge (runaway beyond 2.45 W) among
+        // lanes that do neither (checked below), and a short last batch (6 = 4 + 2).
+        let mut cfg = config();
+        cfg.amplitudes = (0..40).map(|j| 2e-6 + 1e-6 * (j % 3) as f64).collect();
+        cfg.amplitudes = (0..40).map(|j| 8e-6 + 4e-6 * (j % 3) as f64).collect();
+        cfg.run.runaway_factor = 2.45;
+        let vertical = Model::new(
+            &TrackModel::paper(Realisation::Modal),
+            &Wheel::default(),
+            &Contact::default(),
+            &Operating {
+                lateral: false,
+                ..Operating::default()
+            },
+        )
+        .unwrap();
+        let ens = Ensemble::new(vertical, cfg).unwrap();
+        let k = ens.lines();
+        let mut p = phases(6, k);
+        // Realisations 2 and 5: one set of coherent phases (the roughness peaks outside the run).
+        for r in [2, 5] {
+            p[r * k..(r + 1) * k].fill(0.3);
+        }
+        let mut ws = ens.workspace().unwrap();
+        let scalar: Vec<_> = p.chunks(k).map(|q| ens.run_one(q, &mut ws)).collect();
+        let lost = scalar
+            .iter()
+            .filter(|o| matches!(o, Ok(o) if o.summary.contact_loss_fraction > 0.0))
+            .count();
+        let diverged = scalar.iter().filter(|o| o.is_err()).count();
+        let kept = scalar.len() - diverged - lost;
+        assert!(
+            lost > 0 && diverged > 0 && kept > 0,
+            "{lost} {diverged} {kept}"
+        );
+        for threads in [1, 2] {
+            assert_eq!(
+                ens.run_batch(&p, threads).unwrap(),
+                scalar,
+                "{threads} threads"
+            );
+        }
+    }
+
+    #[test]
     fn divergence_is_a_per_realisation_failure() {
         // A runaway limit of 1.05 W: a realisation of zero roughness stays at W and completes,
         // random ones overshoot and are reported as diverged, each on its own.
@@ -1025,6 +1187,7 @@ mod tests {
         let lines = cfg.amplitudes.len();
         let strict = Ensemble::new(paper_model(), cfg).unwrap();
         let out = strict.run_batch(&phases(3, lines), 2).unwrap();
+
         assert_eq!(out.len(), 3);
         for o in &out {
             assert!(matches!(o, Err(Error::Diverged { .. })), "{o:?}");

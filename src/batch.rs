@@ -33,6 +33,7 @@ use crate::error::{positive, Error, Result};
 use crate::integrate::{validate_input, Observer, RunOptions, Workspace};
 use crate::model::{Dynamics, Model, Sample, VM, VXW, VYW, XW, YM, YW};
 use crate::simd::F4;
+use crate::statistics::{Statistics, Summary, Windowed};
 use crate::track::{LaneForces, LaneOutputs, ModalStep, PASS_PIECES};
 
 /// Realisations per batch: the lanes of [`F4`].
@@ -159,6 +160,14 @@ impl BatchWorkspace {
     pub fn state(&self, l: usize) -> Vec<f64> {
         self.x.iter().map(|v| v[l]).collect()
     }
+}
+
+/// An observer that keeps nothing (for [`Windowed`] statistics alone).
+struct Discard;
+
+impl Observer for Discard {
+    #[inline(always)]
+    fn observe(&mut self, _i: usize, _s: &Sample) {}
 }
 
 /// Lane `l` of one [`Samples`] sent to a [`BatchObserver`]: a scalar run seen as one lane.
@@ -304,6 +313,38 @@ impl Model {
             if let Some(e) = e {
                 *o = Err(e);
             }
+        }
+        Ok(out)
+    }
+
+    /// The [`Summary`] of the samples `i >= settle` of each realisation in `roughness` (any
+    /// number, all of one length), run [`BATCH`] at a time by [`Model::run_batch`]: each as
+    /// [`Model::record`] would give it with nothing recorded. The outer error is the batch's,
+    /// as for [`Model::run_batch`].
+    pub fn summaries(
+        &self,
+        roughness: &[&[f64]],
+        dt: f64,
+        opts: &RunOptions,
+        settle: usize,
+    ) -> Result<Vec<Result<Summary>>> {
+        let mut ws = BatchWorkspace::new(self);
+        let mut out = Vec::with_capacity(roughness.len());
+        let mut opts = opts.clone();
+        for lanes in roughness.chunks(BATCH) {
+            let mut obs: [Windowed<Discard>; BATCH] = std::array::from_fn(|_| Windowed {
+                start: settle,
+                stats: Statistics::new(self.load),
+                inner: Discard,
+            });
+            let res = self.run_batch(lanes, dt, &opts, &mut ws, &mut obs)?;
+            // dt is checked once.
+            opts.check_step = false;
+            out.extend(
+                res.into_iter()
+                    .zip(&obs)
+                    .map(|(r, o)| r.map(|()| o.stats.summary())),
+            );
         }
         Ok(out)
     }

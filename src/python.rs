@@ -385,6 +385,50 @@ fn statistics<'py>(
     summary_dict(py, &s)
 }
 
+/// The statistics of each row of `roughness` (rows, n) over the samples `i >= settle`, the rows
+/// run four at a time in the batched kernel (`Model::summaries`; each row's statistics are
+/// those of `simulate` on it): a list with a statistics dict per row, or the row's error
+/// converted as `ensemble` converts a realisation's. Used by benches/bench_batch.py.
+#[pyfunction]
+#[pyo3(signature = (roughness, dt, *, model, settle = 0, check_step = true))]
+fn batch_statistics<'py>(
+    py: Python<'py>,
+    roughness: PyReadonlyArray2<'py, f64>,
+    dt: f64,
+    model: &Bound<'py, PyDict>,
+    settle: usize,
+    check_step: bool,
+) -> PyResult<Bound<'py, PyList>> {
+    let params = Params::from_dict(model)?;
+    let r = roughness
+        .as_slice()
+        .map_err(|_| input_err("roughness", "must be a C-contiguous 2-D array"))?;
+    let (_, n) = roughness.as_array().dim();
+    if n == 0 {
+        return Err(input_err("roughness", "needs at least 2 samples, got 0"));
+    }
+    let opts = RunOptions {
+        check_step,
+        ..RunOptions::default()
+    };
+    let out = py
+        .detach(move || {
+            let rows: Vec<&[f64]> = r.chunks(n).collect();
+            params
+                .model()
+                .and_then(|m| m.summaries(&rows, dt, &opts, settle))
+        })
+        .map_err(to_py)?;
+    let list = PyList::empty(py);
+    for (i, o) in out.iter().enumerate() {
+        match o {
+            Ok(s) => list.append(summary_dict(py, s)?)?,
+            Err(e) => list.append(to_py_in(py, e, Some(i)).into_value(py))?,
+        }
+    }
+    Ok(list)
+}
+
 /// Table 2 of the paper as the kernel holds it (`src/paper.rs`): {name: (b, a)}.
 #[pyfunction]
 fn _table2<'py>(py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
@@ -643,5 +687,6 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(ensemble_roughness, m)?)?;
     m.add_function(wrap_pyfunction!(_table2, m)?)?;
     m.add_function(wrap_pyfunction!(statistics, m)?)?;
+    m.add_function(wrap_pyfunction!(batch_statistics, m)?)?;
     Ok(())
 }

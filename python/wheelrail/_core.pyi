@@ -10,6 +10,7 @@ __all__ = [
     "SimulationError",
     "__version__",
     "_table2",
+    "batch_statistics",
     "ensemble",
     "ensemble_roughness",
     "simulate",
@@ -52,6 +53,16 @@ def statistics(
     load: float,
     settle: int,
 ) -> dict[str, Any]: ...
+# batch_statistics() runs the rows of a (rows, n) roughness four at a time in the batched
+# kernel: one statistics dict (as simulate's) per row, or the row's exception object.
+def batch_statistics(
+    roughness: npt.NDArray[np.float64],
+    dt: float,
+    *,
+    model: dict[str, Any],
+    settle: int = 0,
+    check_step: bool = True,
+) -> list[dict[str, Any] | Exception]: ...
 def stability_limit(
     *,
     model: dict[str, Any],

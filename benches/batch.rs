@@ -7,11 +7,17 @@
 //! (`/proc/thread-self/schedstat`), which other processes on a shared machine change far less
 //! than the wall time. Prints min / median / max of ns per step per realisation and the ratio.
 //!
+//! Then the same for whole ensemble realisations (synthesis, stepping with statistics and the
+//! band windows, Hann band analysis; `benches/ensemble.rs`'s configuration): four
+//! `Ensemble::run_one` (scalar kernel) against one `Ensemble::run_lanes` (batched), ms per
+//! realisation.
+//!
 //! Run: `cargo bench --bench batch [-- REPEATS]` (default 15).
 
 use std::hint::black_box;
 use wheelrail::batch::{BatchWorkspace, BATCH};
 use wheelrail::contact::Contact;
+use wheelrail::ensemble::{Ensemble, EnsembleConfig, Window};
 use wheelrail::integrate::{Observer, RunOptions, Workspace};
 use wheelrail::model::{Model, Operating, Sample, Wheel};
 use wheelrail::statistics::Statistics;
@@ -56,16 +62,87 @@ impl Observer for Stats {
     }
 }
 
-fn summary(label: &str, v: &mut [f64]) -> f64 {
+fn summary(label: &str, v: &mut [f64], unit: &str) -> f64 {
     v.sort_by(f64::total_cmp);
     let med = v[v.len() / 2];
     println!(
-        "{label:<34} min {:7.1}  median {:7.1}  max {:7.1} ns/step/realisation",
+        "{label:<34} min {:7.2}  median {:7.2}  max {:7.2} {unit}",
         v[0],
         med,
         v[v.len() - 1]
     );
     med
+}
+
+fn ratio_line(r: &mut [f64]) {
+    r.sort_by(f64::total_cmp);
+    println!(
+        "{:<34} min {:7.2}  median {:7.2}  max {:7.2} x (scalar / batched, per repeat)",
+        "speed-up",
+        r[0],
+        r[r.len() / 2],
+        r[r.len() - 1]
+    );
+}
+
+/// Four whole ensemble realisations, scalar (run_one) and batched (run_lanes), interleaved.
+fn realisations(model: &Model, repeats: usize) {
+    // benches/ensemble.rs's paper case: CORRUGATED_140-like lines up to 5.6 kHz, bands
+    // 50 Hz - 200 kHz, statistics from 10 ms.
+    let edges: Vec<f64> = (-13..=24)
+        .map(|b| 1000.0 * 10f64.powf((2.0 * b as f64 - 1.0) / 20.0))
+        .collect();
+    let amplitudes: Vec<f64> = (1..=1124)
+        .map(|k| {
+            if k >= 10 {
+                3e-6 / (k as f64).sqrt()
+            } else {
+                0.0
+            }
+        })
+        .collect();
+    let cfg = EnsembleConfig {
+        amplitudes,
+        period: 100_000,
+        samples: SAMPLES,
+        dt: DT,
+        settle: 5_000,
+        band_edges: edges,
+        keep: vec![],
+        window: Window::Hann,
+        run: RunOptions::default(),
+    };
+    let ens = Ensemble::new(model.clone(), cfg).expect("ensemble");
+    let phases: Vec<Vec<f64>> = (0..BATCH)
+        .map(|l| {
+            (0..1124)
+                .map(|k| 3.0 * (0.77 * k as f64 + l as f64).sin())
+                .collect()
+        })
+        .collect();
+    let rows: Vec<&[f64]> = phases.iter().map(|v| v.as_slice()).collect();
+    let mut ws = ens.workspace().expect("workspace");
+    let (mut scalar, mut batch, mut ratio) = (Vec::new(), Vec::new(), Vec::new());
+    for rep in 0..=repeats {
+        let t0 = thread_ns();
+        for r in &rows {
+            black_box(ens.run_one(r, &mut ws).expect("scalar").summary);
+        }
+        let t1 = thread_ns();
+        let out = ens.run_lanes(&rows, &mut ws);
+        assert!(out.iter().all(|o| o.is_ok()));
+        black_box(out);
+        let t2 = thread_ns();
+        if rep > 0 {
+            scalar.push((t1 - t0) / 4e6);
+            batch.push((t2 - t1) / 4e6);
+            ratio.push((t1 - t0) / (t2 - t1));
+        }
+    }
+    println!("whole ensemble realisations (synthesis, stepping, Hann bands), thread CPU time");
+    summary("scalar Ensemble::run_one", &mut scalar, "ms/realisation");
+    summary("batched Ensemble::run_lanes", &mut batch, "ms/realisation");
+    ratio_line(&mut ratio);
 }
 
 fn main() {
@@ -118,14 +195,12 @@ fn main() {
         "paper case, {} steps x {BATCH} realisations, {repeats} interleaved repeats, thread CPU time",
         SAMPLES - 1
     );
-    summary("scalar Model::run", &mut scalar);
-    summary("batched Model::run_batch (4 lanes)", &mut batch);
-    ratio.sort_by(f64::total_cmp);
-    println!(
-        "{:<34} min {:7.2}  median {:7.2}  max {:7.2} x (scalar / batched, per repeat)",
-        "speed-up",
-        ratio[0],
-        ratio[ratio.len() / 2],
-        ratio[ratio.len() - 1]
+    summary("scalar Model::run", &mut scalar, "ns/step/realisation");
+    summary(
+        "batched Model::run_batch (4 lanes)",
+        &mut batch,
+        "ns/step/realisation",
     );
+    ratio_line(&mut ratio);
+    realisations(&model, repeats.div_ceil(3));
 }

@@ -93,7 +93,8 @@ def main():
     parser.add_argument("--ensemble-every", type=int, default=3, help="0: no ensemble")
     args = parser.parse_args()
 
-    print(f"paper case: {STEPS} steps at dt = {DT:g} s; cores available: {len(os.sched_getaffinity(0))}")
+    cores = len(os.sched_getaffinity(0))
+    print(f"paper case: {STEPS} steps at dt = {DT:g} s; cores available: {cores}")
     print("load average before: {:.2f} {:.2f} {:.2f}".format(*os.getloadavg()))
     model, _ = _kernel_args(100e3, 0.010, wheelrail.simulation.SPEED, True, None, None, None)
     settle = round(SETTLE / DT)
@@ -152,8 +153,8 @@ def main():
         )
     ghz = clock_ghz()
     print(
-        f"flops per step per realisation: {FLOPS} (pass {PASS} over {MODES} modes, stages {STAGES}, "
-        f"rest {REST})"
+        f"flops per step per realisation: {FLOPS} (pass {PASS} over {MODES} modes, "
+        f"stages {STAGES}, rest {REST})"
     )
     if ghz:
         rate = FLOPS / (np.median(batch_ms) * ns)  # Gflop/s on one core

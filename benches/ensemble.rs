@@ -92,6 +92,14 @@ fn parts(c: &mut Criterion) {
     g.bench_function("one_realisation", |b| {
         b.iter(|| black_box(ens.run_one(&p, &mut ws).unwrap().summary))
     });
+    // Four realisations in the batched kernel (per iteration: four, so divide by 4).
+    let q: Vec<Vec<f64>> = (0..4)
+        .map(|l| p.iter().map(|v| v + 0.1 * l as f64).collect())
+        .collect();
+    let rows: Vec<&[f64]> = q.iter().map(|v| v.as_slice()).collect();
+    g.bench_function("four_realisations_batched", |b| {
+        b.iter(|| black_box(ens.run_lanes(&rows, &mut ws)[3].as_ref().unwrap().summary))
+    });
     g.finish();
 }
 

@@ -53,6 +53,7 @@ def statistics(
     load: float,
     settle: int,
 ) -> dict[str, Any]: ...
+
 # batch_statistics() runs the rows of a (rows, n) roughness four at a time in the batched
 # kernel: one statistics dict (as simulate's) per row, or the row's exception object.
 def batch_statistics(

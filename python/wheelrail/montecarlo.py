@@ -84,6 +84,9 @@ KEEPABLE = tuple(name for name in SimulationResult.SERIES if name != "time")
 #: realisations per chunk (bounds the phase and result buffers of one chunk).
 _CHUNKS = 20
 _MAX_CHUNK = 256
+#: Realisations the kernel steps at once on one thread (src/batch.rs: four SIMD lanes); a default
+#: chunk is a multiple of this times the workers, so that no thread ends a chunk on a short batch.
+_BATCH = 4
 
 
 def realisation_seed(seed: int, i: int) -> np.random.SeedSequence:
@@ -570,8 +573,9 @@ def ensemble(
         task receives the model and the root seed and draws its own phases; the results are
         identical to an in-process run.
     chunk : int, optional
-        Realisations per chunk (a task, and a progress step). Default: ``ceil(n / 20)``, at least
-        ``workers`` and at most 256.
+        Realisations per chunk (a task, and a progress step). Default: ``ceil(n / 20)`` rounded
+        up to a multiple of ``4 * workers`` (each worker steps four realisations at once), at
+        most 256 (or ``4 * workers``).
     progress : bool
         Print a progress bar on stderr, updated per finished chunk (default False: a library
         call is silent; ``wheelrail ensemble`` shows it).
@@ -646,8 +650,9 @@ def ensemble(
     if workers is None:
         workers = 1 if executor is not None else _available_cores()
     workers = _count("workers", workers)
+    lanes = _BATCH * workers
     chunk = (
-        min(_MAX_CHUNK, max(workers, math.ceil(n / _CHUNKS)))
+        min(max(lanes, _MAX_CHUNK // lanes * lanes), math.ceil(n / _CHUNKS / lanes) * lanes)
         if chunk is None
         else _count("chunk", chunk)
     )

@@ -4,8 +4,8 @@
 //!
 //! Each repeat runs four scalar realisations and one batch of the same four roughness series,
 //! one after the other, and times each by the CPU time of this thread
-//! (`/proc/thread-self/schedstat`), which other processes on a shared machine change far less
-//! than the wall time. Prints min / median / max of ns per step per realisation and the ratio.
+//! (`CLOCK_THREAD_CPUTIME_ID`), which other processes on a shared machine change far less than
+//! the wall time. Prints min / median / max of ns per step per realisation and the ratio.
 //!
 //! Then the same for whole ensemble realisations (synthesis, stepping with statistics and the
 //! band windows, Hann band analysis; `benches/ensemble.rs`'s configuration): four
@@ -26,13 +26,25 @@ use wheelrail::track::{Realisation, TrackModel};
 const DT: f64 = 2e-6;
 const SAMPLES: usize = 55_001;
 
-/// This thread's CPU time, ns (Linux: the scheduler's run time of the thread).
+#[repr(C)]
+struct Timespec {
+    sec: i64,
+    nsec: i64,
+}
+
+extern "C" {
+    fn clock_gettime(clock: i32, tp: *mut Timespec) -> i32;
+}
+
+/// This thread's CPU time, ns: `clock_gettime(CLOCK_THREAD_CPUTIME_ID)` (Linux x86-64/aarch64;
+/// /proc/thread-self/schedstat is only brought up to date at scheduler ticks).
 fn thread_ns() -> f64 {
-    let s = std::fs::read_to_string("/proc/thread-self/schedstat").expect("schedstat (Linux)");
-    s.split_whitespace()
-        .next()
-        .and_then(|v| v.parse::<f64>().ok())
-        .expect("run time")
+    const CLOCK_THREAD_CPUTIME_ID: i32 = 3;
+    let mut t = Timespec { sec: 0, nsec: 0 };
+    // SAFETY: `t` is a valid, writable timespec (two 64-bit fields on 64-bit Linux).
+    let rc = unsafe { clock_gettime(CLOCK_THREAD_CPUTIME_ID, &mut t) };
+    assert_eq!(rc, 0, "clock_gettime");
+    t.sec as f64 * 1e9 + t.nsec as f64
 }
 
 /// A deterministic broadband roughness of a few micrometres (benches/kernel.rs's), shifted by

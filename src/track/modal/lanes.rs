@@ -80,8 +80,10 @@ impl<S: F4> LaneForces<S> {
 /// Pieces of the batched pass per step. The batch's stage chain is latency bound like the scalar
 /// one, but the pass is four times longer: placed between the chain's operations in small
 /// pieces (a column or two each), it runs while the chain waits, where long pieces would make
-/// the chain wait for them. (Measured on the paper case: 4 pieces, one per stage, as the scalar
-/// loop has, cost about as much as the chain and the pass one after the other.)
+/// the chain wait for them. (Measured on the paper case with criterion, in one session: 4
+/// pieces, one per stage as the scalar loop has, made the batch about as fast per realisation as
+/// the scalar kernel, 20.2 against 19.2 ms for four; with 11 pieces it is 1.5-1.6x faster,
+/// `cargo bench --bench batch`.)
 pub(crate) const PASS_PIECES: usize = 11;
 
 /// The accumulators of [`ModalStep::advance_lanes`]: [signal][stage][mode lane].

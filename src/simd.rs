@@ -17,7 +17,7 @@
 //! where the CPU has both. The module is crate-private (`pub(crate)` in `lib.rs`), so no code
 //! outside the crate can name `Avx` or call `<Avx as F4>::splat`; inside the crate, the only
 //! instantiations with `Avx` are in `integrate::Model::run_avx2` and `run_modal_avx2` and in
-//! `batch::Model::run_lanes_avx2`, functions
+//! `batch::Model::run_lanes_avx2` (and this module's test), functions
 //! compiled with `#[target_feature(enable = "avx2,fma")]` and called only after
 //! `is_x86_feature_detected!` has found both "avx2" and "fma". Keep it so: never make this module
 //! or [`Avx`] public.
@@ -255,6 +255,62 @@ mod avx {
                 let hi = _mm256_permute2f128_pd(ab, cd, 0x31);
                 Avx(_mm256_add_pd(lo, hi))
             }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::F4;
+
+    /// Lane-wise ops of `S` on awkward values: NaN, infinities, signed zeros, negatives.
+    #[inline(always)]
+    fn ops<S: F4>() -> [[u64; 4]; 7] {
+        let a = S::load(&[f64::NAN, -0.0, 2.0, f64::NEG_INFINITY]);
+        let b = S::load(&[1.0, 0.0, -3.0, f64::INFINITY]);
+        let gt = a.gt(b);
+        let lt = a.lt(b);
+        let bits = |v: S| v.to_array().map(f64::to_bits);
+        [
+            bits(gt),
+            bits(lt),
+            bits(gt.select(a, b)),
+            bits(lt.or(gt)),
+            bits(a.abs()),
+            bits(b.sqrt()),
+            [u64::from(gt.bits()), u64::from(lt.bits()), 0, 0],
+        ]
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,fma")]
+    fn ops_avx2() -> [[u64; 4]; 7] {
+        ops::<super::Avx>()
+    }
+
+    #[test]
+    fn comparisons_blends_and_roots_are_the_scalar_operations() {
+        let p = ops::<wide::f64x4>();
+        let t = u64::MAX;
+        // NaN compares false both ways; -0 and 0 are equal; -inf < inf.
+        assert_eq!(p[0], [0, 0, t, 0]);
+        assert_eq!(p[1], [0, 0, 0, t]);
+        assert_eq!(p[2], [1.0f64, 0.0, 2.0, f64::INFINITY].map(f64::to_bits));
+        assert_eq!(p[3], [0, 0, t, t]);
+        assert_eq!(
+            p[4],
+            [f64::NAN, 0.0, 2.0, f64::INFINITY].map(|v| v.abs().to_bits())
+        );
+        assert_eq!(
+            p[5],
+            [1.0f64, 0.0, -3.0, f64::INFINITY].map(|v| v.sqrt().to_bits())
+        );
+        assert_eq!(p[6], [0b0100, 0b1000, 0, 0]);
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma")
+        {
+            // SAFETY: the CPU supports AVX2 and FMA, checked just above.
+            assert_eq!(unsafe { ops_avx2() }, p);
         }
     }
 }

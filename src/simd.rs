@@ -1,4 +1,4 @@
-//! Four-lane f64 vectors for the modal track loops.
+//! Four-lane f64 vectors for the modal track loops and the batched kernel (`crate::batch`).
 //!
 //! Two implementations of one small trait: [`wide::f64x4`] (portable: SSE2 on x86_64, NEON on
 //! aarch64, scalar elsewhere) and [`Avx`] (x86_64 AVX2 with FMA, used only after runtime
@@ -6,12 +6,18 @@
 //! depend on which implementation ran: `+`, `-` and `*` are single IEEE operations (never
 //! contracted into fused multiply-adds), and [`F4::mul_add`], the one fused operation, is the
 //! correctly rounded IEEE fusedMultiplyAdd in both (the FMA instruction, or `f64::mul_add` lane
-//! by lane), used only where a caller asks for it explicitly.
+//! by lane), used only where a caller asks for it explicitly. The lane-wise comparisons, blends,
+//! `abs` and `sqrt` (correctly rounded, IEEE 754) of the batched kernel are exact too, so a lane
+//! gives the bits of the scalar code that performs the same operations.
+//!
+//! A mask is a vector whose lanes are all ones (true) or all zeros (false), as the AVX compare
+//! instructions produce; [`F4::bits`] packs its lanes' signs into bits 0..4.
 //!
 //! Safety invariant: an [`Avx`] method runs AVX2 and FMA instructions, so it may only be called
 //! where the CPU has both. The module is crate-private (`pub(crate)` in `lib.rs`), so no code
 //! outside the crate can name `Avx` or call `<Avx as F4>::splat`; inside the crate, the only
-//! instantiations with `Avx` are in `integrate::Model::run_avx2` and `run_modal_avx2`, functions
+//! instantiations with `Avx` are in `integrate::Model::run_avx2` and `run_modal_avx2` and in
+//! `batch::Model::run_lanes_avx2` (and this module's test), functions
 //! compiled with `#[target_feature(enable = "avx2,fma")]` and called only after
 //! `is_x86_feature_detected!` has found both "avx2" and "fma". Keep it so: never make this module
 //! or [`Avx`] public.
@@ -32,6 +38,27 @@ pub trait F4:
     fn hsum(self) -> f64;
     /// self * a + b with a single rounding per lane (IEEE fusedMultiplyAdd).
     fn mul_add(self, a: Self, b: Self) -> Self;
+    /// The mask of `self > o`, lane-wise (false where either is NaN, as the scalar `>`).
+    fn gt(self, o: Self) -> Self;
+    /// The mask of `self < o`, lane-wise (false where either is NaN).
+    fn lt(self, o: Self) -> Self;
+    /// With `self` a mask: `a` where it is set, `b` elsewhere.
+    fn select(self, a: Self, b: Self) -> Self;
+    /// Lane-wise bitwise or (of masks).
+    fn or(self, o: Self) -> Self;
+    /// |x| lane-wise (the sign bit cleared, as `f64::abs`).
+    fn abs(self) -> Self;
+    /// The correctly rounded square root lane-wise (as `f64::sqrt`).
+    fn sqrt(self) -> Self;
+    /// Bit l set where lane l of the mask `self` is set (its sign bit).
+    fn bits(self) -> u32;
+    /// The four values.
+    #[inline(always)]
+    fn to_array(self) -> [f64; 4] {
+        let mut a = [0.0; 4];
+        self.store(&mut a);
+        a
+    }
     /// The four horizontal sums [a.hsum(), b.hsum(), c.hsum(), d.hsum()], same rounding.
     #[inline(always)]
     fn hsum4(a: Self, b: Self, c: Self, d: Self) -> Self {
@@ -66,6 +93,57 @@ impl F4 for wide::f64x4 {
             x[i].mul_add(a[i], b[i])
         }))
     }
+    // The portable comparisons and blends go lane by lane through arrays: what they compute is
+    // then plainly the scalar operation (only the AVX2 path is meant to be fast).
+    #[inline(always)]
+    fn gt(self, o: Self) -> Self {
+        let (a, b) = (self.to_array(), o.to_array());
+        wide::f64x4::from(std::array::from_fn::<f64, 4, _>(|i| mask(a[i] > b[i])))
+    }
+    #[inline(always)]
+    fn lt(self, o: Self) -> Self {
+        let (a, b) = (self.to_array(), o.to_array());
+        wide::f64x4::from(std::array::from_fn::<f64, 4, _>(|i| mask(a[i] < b[i])))
+    }
+    #[inline(always)]
+    fn select(self, a: Self, b: Self) -> Self {
+        let (m, a, b) = (self.to_array(), a.to_array(), b.to_array());
+        wide::f64x4::from(std::array::from_fn::<f64, 4, _>(|i| {
+            if m[i].to_bits() >> 63 == 1 {
+                a[i]
+            } else {
+                b[i]
+            }
+        }))
+    }
+    #[inline(always)]
+    fn or(self, o: Self) -> Self {
+        let (a, b) = (self.to_array(), o.to_array());
+        wide::f64x4::from(std::array::from_fn::<f64, 4, _>(|i| {
+            f64::from_bits(a[i].to_bits() | b[i].to_bits())
+        }))
+    }
+    #[inline(always)]
+    fn abs(self) -> Self {
+        let a = self.to_array();
+        wide::f64x4::from(a.map(f64::abs))
+    }
+    #[inline(always)]
+    fn sqrt(self) -> Self {
+        let a = self.to_array();
+        wide::f64x4::from(a.map(f64::sqrt))
+    }
+    #[inline(always)]
+    fn bits(self) -> u32 {
+        let a = self.to_array();
+        (0..4).map(|i| ((a[i].to_bits() >> 63) as u32) << i).sum()
+    }
+}
+
+/// The mask lane of a comparison's result: all ones or all zeros.
+#[inline(always)]
+fn mask(t: bool) -> f64 {
+    f64::from_bits(if t { u64::MAX } else { 0 })
 }
 
 /// AVX vector of four f64.
@@ -137,6 +215,36 @@ mod avx {
             unsafe { Avx(_mm256_fmadd_pd(self.0, a.0, b.0)) }
         }
         #[inline(always)]
+        fn gt(self, o: Avx) -> Avx {
+            // Ordered, non-signalling: false where either lane is NaN, as the scalar `>`.
+            unsafe { Avx(_mm256_cmp_pd::<_CMP_GT_OQ>(self.0, o.0)) }
+        }
+        #[inline(always)]
+        fn lt(self, o: Avx) -> Avx {
+            unsafe { Avx(_mm256_cmp_pd::<_CMP_LT_OQ>(self.0, o.0)) }
+        }
+        #[inline(always)]
+        fn select(self, a: Avx, b: Avx) -> Avx {
+            // blendv takes the lane from its second operand where the mask's sign bit is set.
+            unsafe { Avx(_mm256_blendv_pd(b.0, a.0, self.0)) }
+        }
+        #[inline(always)]
+        fn or(self, o: Avx) -> Avx {
+            unsafe { Avx(_mm256_or_pd(self.0, o.0)) }
+        }
+        #[inline(always)]
+        fn abs(self) -> Avx {
+            unsafe { Avx(_mm256_andnot_pd(_mm256_set1_pd(-0.0), self.0)) }
+        }
+        #[inline(always)]
+        fn sqrt(self) -> Avx {
+            unsafe { Avx(_mm256_sqrt_pd(self.0)) }
+        }
+        #[inline(always)]
+        fn bits(self) -> u32 {
+            unsafe { _mm256_movemask_pd(self.0) as u32 }
+        }
+        #[inline(always)]
         fn hsum4(a: Avx, b: Avx, c: Avx, d: Avx) -> Avx {
             // [a0+a1, b0+b1, a2+a3, b2+b3] and [c0+c1, d0+d1, c2+c3, d2+d3]; the low and high
             // halves then add pairwise: the (l0 + l1) + (l2 + l3) of `hsum` for each argument.
@@ -147,6 +255,62 @@ mod avx {
                 let hi = _mm256_permute2f128_pd(ab, cd, 0x31);
                 Avx(_mm256_add_pd(lo, hi))
             }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::F4;
+
+    /// Lane-wise ops of `S` on awkward values: NaN, infinities, signed zeros, negatives.
+    #[inline(always)]
+    fn ops<S: F4>() -> [[u64; 4]; 7] {
+        let a = S::load(&[f64::NAN, -0.0, 2.0, f64::NEG_INFINITY]);
+        let b = S::load(&[1.0, 0.0, -3.0, f64::INFINITY]);
+        let gt = a.gt(b);
+        let lt = a.lt(b);
+        let bits = |v: S| v.to_array().map(f64::to_bits);
+        [
+            bits(gt),
+            bits(lt),
+            bits(gt.select(a, b)),
+            bits(lt.or(gt)),
+            bits(a.abs()),
+            bits(b.sqrt()),
+            [u64::from(gt.bits()), u64::from(lt.bits()), 0, 0],
+        ]
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,fma")]
+    fn ops_avx2() -> [[u64; 4]; 7] {
+        ops::<super::Avx>()
+    }
+
+    #[test]
+    fn comparisons_blends_and_roots_are_the_scalar_operations() {
+        let p = ops::<wide::f64x4>();
+        let t = u64::MAX;
+        // NaN compares false both ways; -0 and 0 are equal; -inf < inf.
+        assert_eq!(p[0], [0, 0, t, 0]);
+        assert_eq!(p[1], [0, 0, 0, t]);
+        assert_eq!(p[2], [1.0f64, 0.0, 2.0, f64::INFINITY].map(f64::to_bits));
+        assert_eq!(p[3], [0, 0, t, t]);
+        assert_eq!(
+            p[4],
+            [f64::NAN, 0.0, 2.0, f64::INFINITY].map(|v| v.abs().to_bits())
+        );
+        assert_eq!(
+            p[5],
+            [1.0f64, 0.0, -3.0, f64::INFINITY].map(|v| v.sqrt().to_bits())
+        );
+        assert_eq!(p[6], [0b0100, 0b1000, 0, 0]);
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma")
+        {
+            // SAFETY: the CPU supports AVX2 and FMA, checked just above.
+            assert_eq!(unsafe { ops_avx2() }, p);
         }
     }
 }

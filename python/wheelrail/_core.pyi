@@ -44,6 +44,23 @@ def simulate(
     every: int = 1,
     settle: int = 0,
 ) -> dict[str, Any]: ...
+
+# simulate_moving() is simulate() on a discrete track (src/moving.rs): `modes` is the layout of
+# wheelrail.moving.kernel_modes, `start` the contact's rail coordinate at t = 0 (m) and
+# `path_speed` its speed along the rail (m/s; 0 holds it).
+def simulate_moving(
+    roughness: npt.NDArray[np.float64],
+    dt: float,
+    *,
+    model: dict[str, Any],
+    modes: dict[str, Any],
+    start: float,
+    path_speed: float,
+    check_step: bool = True,
+    outputs: list[str] | None = None,
+    every: int = 1,
+    settle: int = 0,
+) -> dict[str, Any]: ...
 def _table2() -> dict[str, tuple[list[float], list[float]]]: ...
 def statistics(
     vertical_force: npt.NDArray[np.float64],

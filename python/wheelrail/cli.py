@@ -20,6 +20,7 @@ import math
 import os
 import sys
 from dataclasses import fields
+from typing import Any
 
 import numpy as np
 
@@ -264,6 +265,7 @@ def model_from_args(args: argparse.Namespace) -> dict:
     """
     from .track import TrackModel
 
+    track: Any
     sleepers = getattr(args, "sleepers", None)
     if sleepers is not None:
         from .discrete import DiscreteTrack

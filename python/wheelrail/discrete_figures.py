@@ -48,7 +48,7 @@ def static_deflection(track: DiscreteTrack, x: Any) -> np.ndarray:
     True
     """
     xs = np.atleast_1d(np.asarray(x, dtype=float))
-    out = np.array([float(track.static_receptance(position=xi)) for xi in xs])
+    out = np.array([np.real(track.static_receptance(position=xi)) for xi in xs])
     return out.reshape(np.shape(x))
 
 
@@ -91,10 +91,10 @@ def plot_smooth_rail_ripple(
         res = simulate(
             np.zeros(n), dt, track=t, position=0.0, speed=float(v), lateral=False, offset=0.0
         )
-        x = res.contact_position / L
+        x = np.asarray(res.contact_position) / L
         label = f"V = {float(v) * 3.6:.0f} km/h, V/L = {float(v) / L:.1f} Hz"
-        ax_f.plot(x, (res.vertical_force - load) / 1e3, lw=1.0, label=label)
-        ax_u.plot(x, 1e6 * res.rail_vertical, lw=1.0, label=label)
+        ax_f.plot(x, (res.series("vertical_force") - load) / 1e3, lw=1.0, label=label)
+        ax_u.plot(x, 1e6 * res.series("rail_vertical"), lw=1.0, label=label)
     for ax in (ax_f, ax_u):
         ax.grid(True, alpha=0.3)
         for k in range(reps + 1):
@@ -149,8 +149,9 @@ def plot_discrete_paper_case(
     start = int(round(settle / dt))
     nper = min(int(round(0.025 / dt)), r.size - start)
     for (name, res), lw in zip(runs.items(), (2.0, 1.0, 1.0)):
-        ax_t.plot(1e3 * res.time, res.vertical_force / 1e3, lw=lw, label=name)
-        f, p = welch(res.vertical_force[start:], fs=1.0 / dt, window="hann", nperseg=nper)
+        fv = res.series("vertical_force")
+        ax_t.plot(1e3 * res.time, fv / 1e3, lw=lw, label=name)
+        f, p = welch(fv[start:], fs=1.0 / dt, window="hann", nperseg=nper)
         band = (f >= fmin) & (f <= fmax)
         ax_s.semilogy(f[band], p[band], lw=lw, label=name)
     fpp = pinned_pinned_frequency(t.params, spacing=t.spacing)

@@ -428,6 +428,10 @@ def simulate(
         finite track's causal modes up to :data:`wheelrail.moving.MOVING_FMAX` with the static
         residual of the rest, the shapes evaluated at the moving contact; the lateral, cross and
         torsional receptances stay Table 2's; ``docs/discrete.md``, "The moving wheel").
+        The modes are solved on the first call and cached on the track object: use
+        :meth:`DiscreteTrack.for_moving_wheel() <wheelrail.discrete.DiscreteTrack.for_moving_wheel>`
+        (263 modes, ~2 s to solve, ~70 ms per paper-case run); the default 81-bay
+        ``DiscreteTrack()`` has 520 modes and takes ~80 s to solve.
     wheel : Wheel, optional
         M_wx, M_wy (default: the paper's 595 kg and 865 kg) and optionally the wheel's modes at
         the contact (:class:`WheelModes`; split for rotation at ``speed`` when

@@ -100,7 +100,8 @@ def test_simulate_options_reach_the_model(tmp_path):
 
 
 def test_simulate_on_discrete_sleepers(tmp_path):
-    """--sleepers runs the contact over a DiscreteTrack; the ensemble refuses it, naming it."""
+    """--sleepers runs the contact over a DiscreteTrack in simulate and ensemble; the commands
+    that do not take one (sweep) refuse it, naming it."""
     out = tmp_path / "sleepers.npz"
     p = run(
         "simulate", "--sleepers", "9", "--end-bays", "2", "--position", "0.5",
@@ -112,10 +113,19 @@ def test_simulate_on_discrete_sleepers(tmp_path):
         assert z["vertical_force"].shape == (2501,)
     p = run(
         "ensemble", "-n", "2", "--seed", "1", "--sleepers", "9", "--end-bays", "2",
-        "--out", str(tmp_path / "e"),
+        "--position", "0.5", "--duration", "0.01", "--settle", "0.002", "--dt", "4e-6",
+        "--out", str(tmp_path / "e"), "--quiet",
+    )  # fmt: skip
+    assert p.returncode == 0, p.stderr
+    assert "9 bays of discrete sleepers" in p.stdout and "from 0.5 of a bay" in p.stdout
+    with np.load(tmp_path / "e" / "ensemble.npz") as z:
+        assert z["peak_vertical_force"].shape == (2,) and np.all(z["ok"])
+    p = run(
+        "sweep", "-n", "1", "--seed", "1", "--offset", "0.01,0.02", "--sleepers", "9",
+        "--end-bays", "2", "--out", str(tmp_path / "s"),
     )  # fmt: skip
     assert p.returncode == 2
-    assert "DiscreteTrack" in p.stderr and "wheelrail.simulate()" in p.stderr
+    assert "DiscreteTrack" in p.stderr and "wheelrail.ensemble()" in p.stderr
     p = run("simulate", "--sleepers", "9", "--track", "missing.csv")
     assert p.returncode == 2 and "sleepers" in p.stderr
 

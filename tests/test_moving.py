@@ -28,12 +28,10 @@ M_WHEEL = 595.0
 
 
 @pytest.fixture(scope="module")
-def track():
+def track(moving_track):
     # 21 bays with 4 graded end bays and 8 elements per bay: ~290 causal modes to 15 kHz, small
-    # enough for a test (the eigen-solve is cached on the track).
-    t = DiscreteTrack(n_bays=21, end_bays=4, elements_per_bay=8)
-    t.state_space_modes(fmax=MOVING_FMAX)
-    return t
+    # enough for a test (tests/conftest.py; the eigen-solve is cached on the track).
+    return moving_track
 
 
 def _exact_static(track, x):
@@ -242,12 +240,14 @@ def test_paths_into_the_end_zone_and_bad_positions_are_refused(track):
 
 
 def test_other_entry_points_refuse_a_discrete_track_clearly(track):
-    # The ensemble and the linear state-space model take a TrackModel: a DiscreteTrack is named,
-    # with where it is taken (transfer_functions takes it at a fixed position:
+    # The sweeps, stable_time_step and the linear state-space model take a TrackModel: a
+    # DiscreteTrack is named, with where it is taken (the ensemble takes it:
+    # tests/test_moving_ensemble.py; transfer_functions at a fixed position:
     # tests/test_linear_discrete.py).
     with pytest.raises(wr.InputError) as e:
-        wr.ensemble(2, seed=1, duration=0.02, track=track)
-    assert e.value.parameter == "track" and "wheelrail.simulate()" in e.value.reason
+        wr.stable_time_step(track=track)
+    assert e.value.parameter == "track"
+    assert "wheelrail.simulate()" in e.value.reason and "wheelrail.ensemble()" in e.value.reason
     with pytest.raises(wr.InputError) as e:
         state_space(track=track)
     assert e.value.parameter == "track" and "DiscreteTrack" in e.value.reason

@@ -238,7 +238,7 @@ def add_model_options(
         "--sleepers", metavar="N_BAYS", type=int, default=None,
         help="the rail on N_BAYS bays of discrete sleepers (DiscreteTrack.for_moving_wheel: "
         "Table 1 per support, 12 elements per bay; 41 is its default), the contact moving over "
-        "it; 'simulate' only (docs/discrete.md)",
+        "it; 'simulate' and 'ensemble' only (docs/discrete.md)",
     )  # fmt: skip
     t.add_argument(
         "--end-bays", metavar="N", type=int, default=None,
@@ -652,6 +652,7 @@ def _cmd_ensemble(args) -> int:
         chunk=args.chunk,
         progress=not args.quiet,
         **model_from_args(args),
+        **({} if args.sleepers is None else {"position": args.position}),
     )
     os.makedirs(args.out, exist_ok=True)
     res.to_csv(os.path.join(args.out, "statistics.csv"))

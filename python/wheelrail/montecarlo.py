@@ -23,7 +23,7 @@ import math
 import os
 import sys
 import time
-from concurrent.futures import FIRST_COMPLETED, wait
+from concurrent.futures import FIRST_COMPLETED, ThreadPoolExecutor, wait
 from dataclasses import dataclass
 from typing import Any, NamedTuple
 
@@ -31,6 +31,7 @@ import numpy as np
 
 from . import _core, spectra, validation
 from ._core import SimulationError
+from .discrete import DiscreteTrack
 from .paper import SETTLE, SPEED
 from .roughness import (
     CORRUGATED_140,
@@ -39,7 +40,14 @@ from .roughness import (
     period_samples,
     random_phases,
 )
-from .simulation import SimulationResult, _kernel_args, settle_index, simulate
+from .simulation import (
+    SimulationResult,
+    _kernel_args,
+    _moving_run,
+    _stability_limit,
+    settle_index,
+    simulate,
+)
 
 __all__ = [
     "BAND_OUTPUTS",
@@ -148,6 +156,10 @@ class _Job:
     keep: tuple
     kernel: dict
     window: str | None = "hann"
+    #: On a :class:`~wheelrail.discrete.DiscreteTrack`: ``{"modes": kernel_modes(...), "start":
+    #: s_0, "path_speed": V}``, the moving kernel's inputs, laid out once by the caller (the
+    #: eigen-solve never runs in a task); None on the continuous track.
+    moving: dict | None = None
 
 
 def _aligned(a):
@@ -166,6 +178,8 @@ def _phases(seed, start, stop, lines):
 def _run_chunk(job: _Job, start: int, stop: int, threads: int) -> tuple[int, dict]:
     """Run realisations ``start:stop`` in the kernel (module level, so executors can pickle it)."""
     phases = _phases(job.seed, start, stop, job.amplitudes.size)
+    if job.moving is not None:
+        return start, _run_moving(job, phases, start, threads)
     out = _core.ensemble(
         phases,
         _aligned(job.amplitudes),
@@ -182,6 +196,82 @@ def _run_chunk(job: _Job, start: int, stop: int, threads: int) -> tuple[int, dic
         first=start,
     )
     return start, out
+
+
+def _run_moving(job: _Job, phases: np.ndarray, first: int, threads: int) -> dict:
+    """Realisations ``first ... first + len(phases) - 1`` on a discrete track, in the layout of
+    ``_core.ensemble``'s result.
+
+    Each realisation is exactly :func:`wheelrail.simulate` on the discrete track: the kernel's
+    roughness synthesis (``_core.ensemble_roughness``), the moving kernel
+    (``_core.simulate_moving``, ``src/moving.rs``) keeping the four band outputs and ``keep``,
+    its statistics over ``t >= settle`` (``src/statistics.rs``, streamed while stepping), and
+    :func:`wheelrail.spectra.third_octave` of the band outputs over the last
+    :func:`~wheelrail.spectra.fft_length` samples after ``settle``.  Both kernel calls release
+    the GIL, so ``threads`` threads run realisations side by side.
+    """
+    rows = phases.shape[0]
+    moving = job.moving
+    assert moving is not None
+    modes = {k: None if v is None else _aligned(v) for k, v in moving["modes"].items()}
+    amplitudes = _aligned(job.amplitudes)
+    band_start = _band_start(job.samples, job.settle)
+    window = "rectangular" if job.window is None else job.window
+    recorded = [k for k in job.keep if k != "roughness"]
+    outputs = list(dict.fromkeys([*BAND_OUTPUTS, *recorded]))
+    stats = {name: np.full(rows, np.nan) for name in STATISTICS[:-1]}
+    events = np.full(rows, -1, dtype=np.int64)
+    bands = len(job.band_edges) - 1  # third_octave's default range for the analysed length
+    levels = {name: np.full((rows, bands), np.nan) for name in BAND_OUTPUTS}
+    kept = {name: np.full((rows, job.samples), np.nan) for name in job.keep}
+    failures: list = [None] * rows
+
+    def run(row):
+        r = _core.ensemble_roughness(
+            amplitudes, _aligned(phases[row]), period=job.period, samples=job.samples
+        )
+        try:
+            out = _core.simulate_moving(
+                r,
+                job.dt,
+                model=job.kernel,
+                modes=modes,
+                start=moving["start"],
+                path_speed=moving["path_speed"],
+                check_step=False,  # checked once for the ensemble, in-process
+                outputs=outputs,
+                every=1,
+                settle=job.settle,
+            )
+        except SimulationError as exc:
+            exc.realisation = first + row
+            failures[row] = (row, str(exc), exc.time, exc.step, exc)
+            return
+        s = out["statistics"]
+        for name in stats:
+            stats[name][row] = s[name]
+        events[row] = s["contact_loss_events"]
+        for name, reference in BAND_OUTPUTS.items():
+            levels[name][row] = spectra.third_octave(
+                out[name][band_start:], job.dt, reference=reference, window=window
+            ).levels
+        for name in job.keep:
+            kept[name][row] = r if name == "roughness" else out[name]
+
+    if threads > 1 and rows > 1:
+        with ThreadPoolExecutor(max_workers=min(threads, rows)) as pool:
+            for f in [pool.submit(run, row) for row in range(rows)]:
+                f.result()  # (an input or memory error raises here, as from the kernel)
+    else:
+        for row in range(rows):
+            run(row)
+    return {
+        **stats,
+        "contact_loss_events": events,
+        "band_levels": levels,
+        "kept": kept,
+        "failures": [f for f in failures if f is not None],
+    }
 
 
 def _count(name, value, *, minimum=1):
@@ -271,7 +361,12 @@ class EnsembleResult:
     kept : dict of str to ndarray (n, samples)
         The series asked for with ``keep=``, from t = 0 (``in_contact`` boolean).
     dt, duration, settle, speed, load, offset, lateral, spectrum, track, wheel, contact
-        The inputs.
+        The inputs (``track`` the :class:`~wheelrail.discrete.DiscreteTrack` of an ensemble on
+        discrete sleepers).
+    position, moving
+        On a :class:`~wheelrail.discrete.DiscreteTrack`: where each realisation's contact
+        starts (a fraction of the central bay from its left sleeper) and whether it moves, as
+        for :func:`wheelrail.simulate`; ``position`` is None on the continuous track.
     """
 
     n: int
@@ -304,6 +399,8 @@ class EnsembleResult:
     _amplitudes: np.ndarray
     _period: int
     _samples: int
+    position: float | None = None
+    moving: bool = True
 
     def __repr__(self):
         return (
@@ -351,7 +448,8 @@ class EnsembleResult:
         """Re-run realisation ``i`` with :func:`wheelrail.simulate` and the ensemble's model.
 
         The roughness is :meth:`roughness` ``(i)``; ``dt``, ``load``, ``offset``, ``speed``,
-        ``lateral``, ``track``, ``wheel``, ``contact`` and ``settle`` are the ensemble's unless
+        ``lateral``, ``track``, ``wheel``, ``contact``, ``settle`` (and on a discrete track
+        ``position`` and ``moving``) are the ensemble's unless
         given in ``overrides`` (any keyword of :func:`wheelrail.simulate`, e.g.
         ``outputs=("vertical_force",)``).  Without overrides its statistics equal the
         ensemble's row ``i`` exactly (the same kernel run over the same window).
@@ -375,6 +473,8 @@ class EnsembleResult:
             "contact": self.contact,
             "settle": self.settle,
         }
+        if self.position is not None:
+            args.update(position=self.position, moving=self.moving)
         args.update(overrides)
         dt = args.pop("dt")
         return simulate(self.roughness(i), dt, **args)
@@ -504,7 +604,15 @@ class EnsembleResult:
                 f"{self.n} realisations (seed {self.seed}), {len(self.failed)} failed; "
                 f"{self.duration:g} s at dt = {self.dt:g} s, statistics after {self.settle:g} s",
                 f"W = {self.load / 1e3:g} kN, offset = {self.offset * 1e3:g} mm, "
-                f"V = {self.speed * 3.6:g} km/h, lateral {'on' if self.lateral else 'off'}",
+                f"V = {self.speed * 3.6:g} km/h, lateral {'on' if self.lateral else 'off'}"
+                + (
+                    ""
+                    if self.position is None
+                    else f"; {self.track.n_bays} bays of discrete sleepers (L = "
+                    f"{self.track.spacing:g} m), the contact "
+                    + ("moving" if self.moving else "fixed")
+                    + f" from {self.position:g} of a bay"
+                ),
                 f"peak vertical force: {dist(self.peak_vertical_force, 1e3, 'kN')}",
                 f"peak |lateral force|: {dist(self.peak_lateral_force, 1e3, 'kN')}",
                 f"loss of contact: in {int(np.count_nonzero(lost))} realisations; time fraction "
@@ -551,6 +659,8 @@ def ensemble(
     progress=False,
     settle=SETTLE,
     window="hann",
+    position=0.0,
+    moving=True,
 ) -> EnsembleResult:
     """Run ``n`` random roughness realisations and return their statistics (Monte Carlo).
 
@@ -577,6 +687,10 @@ def ensemble(
         RK4 step, s (default 2e-6 s). Checked once against the stability limit.
     load, offset, speed, lateral, track, wheel, contact
         The model, as for :func:`wheelrail.simulate` (W in N, delta in m, V in m/s).
+        ``track`` may be a :class:`~wheelrail.discrete.DiscreteTrack`: every realisation then
+        runs with the contact moving over the discrete sleepers from ``position``, exactly as
+        ``simulate(ens.roughness(i), dt, track=track, position=position)`` (the track's modes
+        are solved and laid out once, here; ``docs/discrete.md``, "The moving wheel").
     keep : sequence of str
         Series to keep in full for every realisation (names in :data:`KEEPABLE`, e.g.
         ``("vertical_force",)``); n x samples float64 each, so mind the memory.
@@ -604,6 +718,10 @@ def ensemble(
         ``third_octave(x[band_start:], dt, window="hann")`` gives) or ``None`` for the record as it
         is (``"rectangular"``, or None; leaks badly on these non-periodic records, see
         ``docs/reproduce.md``).
+    position, moving : keyword-only
+        On a :class:`~wheelrail.discrete.DiscreteTrack`, as for :func:`wheelrail.simulate`:
+        where the contact starts, a fraction of the central bay from its left sleeper in
+        [0, 1] (default 0: above a sleeper), and False to hold it there.
 
     Returns
     -------
@@ -613,7 +731,9 @@ def ensemble(
     ------
     InputError
         For bad input, naming the parameter (also a dt beyond the RK4 stability limit, or a
-        window ``duration - settle`` too short to resolve a band), before anything runs.
+        window ``duration - settle`` too short to resolve a band; on a discrete track a
+        ``position`` outside [0, 1], or, naming ``track``, a contact path ``speed * duration``
+        that reaches the track's absorbing end zone), before anything runs.
         A realisation that diverges does not raise: it is listed in ``result.failed`` with its
         index and seed, and the others complete.
 
@@ -627,6 +747,11 @@ def ensemble(
     The statistics use all ``m`` samples. Equations: section 5 for the
     excitation, (5)-(13) for the model.
 
+    On a discrete track a chunk runs its realisations on ``workers`` threads in Python, each
+    one the moving kernel (which releases the GIL) keeping the four band outputs, whose band
+    levels are then ``third_octave(x[band_start:], dt, window=...)`` itself; the statistics are
+    the kernel's, as on the continuous track.
+
     Examples
     --------
     >>> from wheelrail import ensemble
@@ -638,9 +763,18 @@ def ensemble(
     """
     n = _count("n", n)
     seed = _count("seed", seed, minimum=0)
+    discrete = track if isinstance(track, DiscreteTrack) else None
+    if discrete is None and (position != 0.0 or moving is not True):
+        raise validation.error(
+            "position" if position != 0.0 else "moving",
+            f"applies to a DiscreteTrack only (the continuous track is the same everywhere), "
+            f"got track {type(track).__name__}",
+        )
+    moving = validation.boolean("moving", moving)
     # The model first (as in simulate()): a units slip in the offset or speed is named first.
+    # On a discrete track the lateral, cross and torsional blocks are Table 2's.
     kernel, (track, wheel, contact) = _kernel_args(
-        load, offset, speed, lateral, track, wheel, contact
+        load, offset, speed, lateral, None if discrete is not None else track, wheel, contact
     )
     if spectrum is None:
         spectrum = CORRUGATED_140
@@ -700,6 +834,36 @@ def ensemble(
             f"resolve any one-third-octave band ({exc}), got {duration!r} s",
         ) from None
     bands = np.arange(n_lo, n_hi + 1)
+    moving_inputs = None
+    if discrete is not None:
+        # The contact's path (position, end zones) first, then the eigen-solve (cached on the
+        # track), once, here: the tasks receive the laid-out modes.
+        limit = _stability_limit(
+            track,
+            wheel,
+            contact,
+            kernel["load"],
+            kernel["offset"],
+            kernel["speed"],
+            kernel["lateral"],
+        )
+        s0, path_speed, modes, check = _moving_run(
+            discrete, dt, kernel, limit, position, moving, samples
+        )
+        moving_inputs = {"modes": modes, "start": s0, "path_speed": path_speed}
+        if check:  # dt against every rail mode and the contact: the kernel names the limit
+            _core.simulate_moving(
+                np.zeros(2),
+                dt,
+                model=kernel,
+                modes=modes,
+                start=s0,
+                path_speed=path_speed,
+                check_step=True,
+                outputs=["vertical_force"],
+                every=1,
+                settle=0,
+            )
     job = _Job(
         seed=seed,
         amplitudes=amplitudes,
@@ -711,6 +875,7 @@ def ensemble(
         keep=keep,
         kernel=kernel,
         window=window,
+        moving=moving_inputs,
     )
     # Validate everything the kernel checks (model, dt against the stability limit, band edges)
     # once, here, with an empty batch: a bad input raises before any realisation runs.
@@ -724,7 +889,7 @@ def ensemble(
         band_edges=list(job.band_edges),
         keep=list(keep),
         workers=1,
-        check_step=True,
+        check_step=discrete is None,  # (on a discrete track: checked above)
         model=kernel,
         window=window,
     )
@@ -791,11 +956,13 @@ def ensemble(
         offset=kernel["offset"],
         lateral=kernel["lateral"],
         spectrum=spectrum,
-        track=track,
+        track=track if discrete is None else discrete,
         wheel=wheel,
         contact=contact,
         window=window,
         _amplitudes=amplitudes,
         _period=period,
         _samples=samples,
+        position=None if discrete is None else float(position),
+        moving=moving,
     )

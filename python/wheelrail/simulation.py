@@ -565,13 +565,17 @@ def simulate(
     )
 
 
-def _simulate_discrete(
-    r, dt, args, track, wheel, contact, limit, names, every, settle, position, moving
-) -> SimulationResult:
-    """:func:`simulate` on a :class:`~wheelrail.discrete.DiscreteTrack` (``src/moving.rs``)."""
+def _moving_run(
+    track, dt, args, limit, position, moving, samples
+) -> tuple[float, float, dict[str, Any], bool]:
+    """The moving kernel's inputs for a run of ``samples`` on a discrete track: the contact's
+    start ``s_0`` (m, its path checked to stay between the end zones), its speed along the rail,
+    the laid-out modes (:func:`wheelrail.moving.kernel_modes`; the eigen-solve is cached on the
+    track) and whether the kernel must check ``dt`` (:func:`simulate` and
+    :func:`wheelrail.ensemble` share it)."""
     path_speed = args["speed"] if moving else 0.0
     # The kernel's last step looks one step ahead (its stage positions of the step after).
-    duration = max(r.size, 1) * dt if dt > 0.0 else 0.0
+    duration = max(samples, 1) * dt if dt > 0.0 else 0.0
     s0, _ = _moving.contact_path(track, position=position, speed=path_speed, duration=duration)
     modes = track.state_space_modes(fmax=_moving.MOVING_FMAX)
     # RK4 on every rail mode (|R(lam dt)| <= 1), besides the contact's limit on the continuous
@@ -579,11 +583,19 @@ def _simulate_discrete(
     a = np.asarray(modes.lam) * dt
     amp = np.abs(1.0 + a * (1.0 + a * (0.5 + a * (1.0 / 6.0 + a / 24.0))))
     check = not (dt <= limit and bool(np.all(amp <= 1.0)))
+    return s0, path_speed, _moving.kernel_modes(modes), check
+
+
+def _simulate_discrete(
+    r, dt, args, track, wheel, contact, limit, names, every, settle, position, moving
+) -> SimulationResult:
+    """:func:`simulate` on a :class:`~wheelrail.discrete.DiscreteTrack` (``src/moving.rs``)."""
+    s0, path_speed, modes, check = _moving_run(track, dt, args, limit, position, moving, r.size)
     out = _core.simulate_moving(
         r,
         dt,
         model=args,
-        modes=_moving.kernel_modes(modes),
+        modes=modes,
         start=s0,
         path_speed=path_speed,
         check_step=check,

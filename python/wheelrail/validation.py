@@ -423,9 +423,10 @@ def track(value: Any, default, cls: type):
         raise _fail(
             "track",
             "a DiscreteTrack (the rail on discrete sleepers) is taken by wheelrail.simulate() "
-            "(the contact moving over it) and wheelrail.linear.transfer_functions() (at a fixed "
-            "position) only; the ensemble and the sweeps need a wheelrail.TrackModel, "
-            "got DiscreteTrack",
+            "and wheelrail.ensemble() (the contact moving over it) and "
+            "wheelrail.linear.transfer_functions() (at a fixed position) only; the other entry "
+            "points (the sweeps, reproduce, impact studies, stable_time_step) need a "
+            "wheelrail.TrackModel, got DiscreteTrack",
         )
     return default() if value is None else instance("track", value, cls)
 

@@ -100,8 +100,7 @@ def test_simulate_options_reach_the_model(tmp_path):
 
 
 def test_simulate_on_discrete_sleepers(tmp_path):
-    """--sleepers runs the contact over a DiscreteTrack in simulate and ensemble; the commands
-    that do not take one (sweep) refuse it, naming it."""
+    """--sleepers runs the contact over a DiscreteTrack in simulate, ensemble and sweep."""
     out = tmp_path / "sleepers.npz"
     p = run(
         "simulate", "--sleepers", "9", "--end-bays", "2", "--position", "0.5",
@@ -122,10 +121,11 @@ def test_simulate_on_discrete_sleepers(tmp_path):
         assert z["peak_vertical_force"].shape == (2,) and np.all(z["ok"])
     p = run(
         "sweep", "-n", "1", "--seed", "1", "--offset", "0.01,0.02", "--sleepers", "9",
-        "--end-bays", "2", "--out", str(tmp_path / "s"),
+        "--end-bays", "2", "--position", "0.5", "--duration", "0.01", "--settle", "0.002",
+        "--no-figures", "--quiet", "--out", str(tmp_path / "s"),
     )  # fmt: skip
-    assert p.returncode == 2
-    assert "DiscreteTrack" in p.stderr and "wheelrail.ensemble()" in p.stderr
+    assert p.returncode == 0, p.stderr
+    assert "2 of 2 realisations completed" in p.stdout
     p = run("simulate", "--sleepers", "9", "--track", "missing.csv")
     assert p.returncode == 2 and "sleepers" in p.stderr
 

@@ -184,3 +184,52 @@ def test_position_and_moving_need_a_discrete_track(kwargs, parameter):
     with pytest.raises(InputError) as e:
         ensemble(2, seed=1, **SHORT, **kwargs)
     assert e.value.parameter == parameter and "DiscreteTrack" in e.value.reason
+
+
+# ----------------------------------------------------------------------------- sweeps
+def test_a_sweep_point_on_the_discrete_track_is_its_ensemble(moving_track):
+    # A grid over the start position and the offset on the discrete track: each point is
+    # exactly ensemble(n, seed=point_seed, track=..., position=..., ...), bit for bit.
+    res = wr.sweep({"position": [0.0, 0.5], "offset": [0.01, 0.02]}, 2, seed=3,
+                   track=moving_track, duration=0.02, settle=0.005)  # fmt: skip
+    assert res.shape == (2, 2) and not res.failed
+    ens = res.at(position=0.5, offset=0.02)
+    want = ensemble(2, seed=ens.seed, track=moving_track, position=0.5, offset=0.02, **SHORT)
+    assert_same(ens, want)
+    np.testing.assert_array_equal(
+        res.statistics["peak_vertical_force"][1, 1], want.peak_vertical_force
+    )
+    again = res.simulate(1, position=0.5, offset=0.02)
+    assert again.peak_vertical_force == want.peak_vertical_force[1]
+    # The point seeds depend on the position (a different model) and on nothing else of the grid.
+    assert res.point_seed(position=0.0, offset=0.02) != ens.seed
+    one = wr.sweep({"offset": [0.02, 0.03]}, 1, seed=3, track=moving_track, position=0.5,
+                   duration=0.02, settle=0.005)  # fmt: skip
+    assert one.point_seed(offset=0.02) == ens.seed
+
+
+def test_a_track_axis_compares_the_continuous_and_the_discrete_track(moving_track):
+    tracks = {"continuous": wr.TrackModel.paper(), "sleepers": moving_track}
+    res = wr.sweep({"track": tracks}, 2, seed=3, streams="common", duration=0.02, settle=0.005)
+    cont, disc = res.at(track="continuous"), res.at(track="sleepers")
+    assert cont.position is None and disc.position == 0.0 and disc.track is moving_track
+    # Common random numbers: the same roughness on both tracks, different responses.
+    np.testing.assert_array_equal(cont.roughness(1), disc.roughness(1))
+    assert_same(disc, ensemble(2, seed=3, track=moving_track, **SHORT))
+    assert not np.any(cont.peak_vertical_force == disc.peak_vertical_force)
+
+
+@pytest.mark.parametrize(
+    ("grid", "kwargs", "parameter"),
+    [
+        ({"position": [0.0, 0.5]}, {}, "position"),  # the continuous track
+        ({"position": [0.0, 1.5]}, {"discrete": True}, "position"),
+        ({"offset": [0.01, 0.02]}, {"discrete": True, "duration": 0.2}, "track"),
+    ],
+)
+def test_a_sweep_names_a_bad_discrete_point_before_any_runs(grid, kwargs, parameter):
+    if kwargs.pop("discrete", False):
+        kwargs["track"] = DiscreteTrack(n_bays=21, end_bays=4, elements_per_bay=8)
+    with pytest.raises(InputError) as e:
+        wr.sweep(grid, 1, seed=1, **kwargs)
+    assert e.value.parameter == parameter, e.value

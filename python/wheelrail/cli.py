@@ -238,7 +238,7 @@ def add_model_options(
         "--sleepers", metavar="N_BAYS", type=int, default=None,
         help="the rail on N_BAYS bays of discrete sleepers (DiscreteTrack.for_moving_wheel: "
         "Table 1 per support, 12 elements per bay; 41 is its default), the contact moving over "
-        "it; 'simulate' and 'ensemble' only (docs/discrete.md)",
+        "it; 'simulate', 'ensemble' and 'sweep' only (docs/discrete.md)",
     )  # fmt: skip
     t.add_argument(
         "--end-bays", metavar="N", type=int, default=None,
@@ -749,6 +749,8 @@ def _cmd_sweep(args) -> int:
     for key in grid:
         if "." not in key:
             model.pop(key, None)
+    if args.sleepers is not None:
+        model["position"] = args.position
     res = sweep(
         grid,
         args.realisations,

@@ -51,6 +51,7 @@ from typing import Any, NamedTuple
 import numpy as np
 
 from . import validation
+from .discrete import DiscreteTrack
 from .montecarlo import (
     BAND_OUTPUTS,
     STATISTICS,
@@ -59,6 +60,7 @@ from .montecarlo import (
     _available_cores,
     ensemble,
 )
+from .moving import MOVING_FMAX, contact_path
 from .parameters import CREEP_LAWS, Contact, Wheel
 from .roughness import CORRUGATED_140
 from .simulation import SimulationResult, _kernel_args, simulate
@@ -74,8 +76,9 @@ __all__ = [
     "sweep",
 ]
 
-#: Units of the operating-point parameters (``lateral`` is a switch, ``track`` a label).
-_UNITS = {"offset": "m", "load": "N", "speed": "m/s", "lateral": "1", "track": ""}
+#: Units of the operating-point parameters (``lateral`` is a switch, ``track`` a label;
+#: ``position``, a fraction of a bay, on a :class:`~wheelrail.discrete.DiscreteTrack` only).
+_UNITS = {"offset": "m", "load": "N", "speed": "m/s", "lateral": "1", "track": "", "position": "1"}
 _WHEEL_UNITS = {"vertical_mass": "kg", "lateral_mass": "kg"}
 _CONTACT_UNITS = {
     "hertz_constant": "N/m^1.5",
@@ -90,9 +93,11 @@ _CONTACT_UNITS = {
 }
 
 #: Every name a grid can sweep, with its unit: the operating point, ``track`` (a list or dict
-#: of :class:`~wheelrail.TrackModel`), the wheel's masses as ``wheel.<field>`` and every field of
-#: :class:`~wheelrail.Contact` as ``contact.<field>``.  (The wheel's ``modes`` and ``rotation``
-#: are not axes: pass a flexible ``wheel=`` and sweep the rest, one sweep per wheel.)
+#: of :class:`~wheelrail.TrackModel` or :class:`~wheelrail.DiscreteTrack`), ``position`` (where
+#: the contact starts on a discrete track, a fraction of the bay), the wheel's masses as
+#: ``wheel.<field>`` and every field of :class:`~wheelrail.Contact` as ``contact.<field>``.
+#: (The wheel's ``modes`` and ``rotation`` are not axes: pass a flexible ``wheel=`` and sweep
+#: the rest, one sweep per wheel.)
 PARAMETERS: dict[str, str] = {
     **_UNITS,
     **{
@@ -180,7 +185,8 @@ def _axis(name, values) -> _Axis:
             items = _sequence(name, values)
             labels = [str(k) for k in range(len(items))]
         for t in items:
-            validation.instance("track", t, TrackModel)
+            if not isinstance(t, DiscreteTrack):
+                validation.instance("track", t, TrackModel)
     else:
         items = _sequence(name, values)
         labels = items
@@ -227,8 +233,32 @@ def _check_point(base, point, dt):
         raise validation.error(parameter or "dt", f"at the grid point {where}: {reason}") from None
 
 
+def _check_path(model, point, dt, duration):
+    """A discrete point's contact path over the whole run, between the track's end zones (the
+    ensemble's own check, made for every point before any runs)."""
+    speed = float(model["speed"]) if model["moving"] else 0.0
+    samples = int(round(duration / dt)) + 1
+    try:
+        contact_path(model["track"], position=model["position"], speed=speed,
+                     duration=samples * dt)  # fmt: skip
+    except validation.InputError as exc:
+        where = ", ".join(f"{k}={_show(v)}" for k, v in point.items())
+        raise validation.error(exc.parameter, f"at the grid point {where}: {exc.reason}") from None
+
+
 def _show(value):
-    return "<TrackModel>" if isinstance(value, TrackModel) else repr(value)
+    if isinstance(value, (TrackModel, DiscreteTrack)):
+        return f"<{type(value).__name__}>"
+    return repr(value)
+
+
+def _plain(value):
+    """A JSON-able copy of a parameter dataclass (its init fields, recursively)."""
+    if hasattr(value, "__dataclass_fields__"):
+        return {f.name: _plain(getattr(value, f.name)) for f in fields(value) if f.init}
+    if isinstance(value, (np.integer, np.floating, np.bool_)):
+        return value.item()
+    return value
 
 
 def point_seed(seed: int, model: dict) -> int:
@@ -236,8 +266,11 @@ def point_seed(seed: int, model: dict) -> int:
     ``sha256("wheelrail.sweep/1\\n{seed}\\n{json(model)}")``.
 
     ``model`` is the point's model keyword arguments (``load``, ``offset``, ``speed``,
-    ``lateral``, ``track``, ``wheel``, ``contact``); it is checked and laid out as the kernel
-    receives it, so equal models give equal seeds however they were written.
+    ``lateral``, ``track``, ``wheel``, ``contact``, and on a discrete track ``position`` and
+    ``moving``); it is checked and laid out as the kernel receives it, so equal models give
+    equal seeds however they were written.  A :class:`~wheelrail.DiscreteTrack` is laid out as
+    its defining parameters (the constructor's arguments, which fix its supports, seeded
+    variation included), the mode set's ``fmax``, the start ``position`` and ``moving``.
 
     Examples
     --------
@@ -249,7 +282,17 @@ def point_seed(seed: int, model: dict) -> int:
     """
     seed = validation.integer("seed", seed, minimum=0)
     args = {k: model.get(k, _ENSEMBLE[k]) for k in _MODEL_NAMES}
-    layout, _ = _kernel_args(**args)
+    discrete = args["track"] if isinstance(args["track"], DiscreteTrack) else None
+    layout, _ = _kernel_args(**{**args, "track": None if discrete is not None else args["track"]})
+    if discrete is not None:
+        position = validation.real("position", model.get("position", _ENSEMBLE["position"]))
+        moving = validation.boolean("moving", model.get("moving", _ENSEMBLE["moving"]))
+        layout["track"] = {
+            "discrete": _plain(discrete),
+            "fmax": float(MOVING_FMAX),
+            "position": position + 0.0,
+            "moving": moving,
+        }
     text = f"wheelrail.sweep/1\n{seed}\n{json.dumps(layout, sort_keys=True)}"
     return int.from_bytes(hashlib.sha256(text.encode()).digest()[:8], "big") >> 1
 
@@ -348,7 +391,7 @@ class SweepResult:
         The realisations that failed, with their grid points.
     ensembles : ndarray of EnsembleResult, shape ``shape``
         The ensemble of each grid point.
-    tracks : dict of str to TrackModel
+    tracks : dict of str to TrackModel or DiscreteTrack
         The track of each label of a ``track`` axis (empty without one).
     """
 
@@ -430,20 +473,10 @@ class SweepResult:
 
     def simulate(self, i: int, **point) -> SimulationResult:
         """Re-run realisation ``i`` of a grid point with :func:`wheelrail.simulate`: the same
-        roughness and model, so the series give the sweep's statistics at that point (the
-        extrema exactly; sums and band levels to rounding)."""
-        ens = self.at(**point)
-        return simulate(
-            ens.roughness(i),
-            ens.dt,
-            load=ens.load,
-            offset=ens.offset,
-            speed=ens.speed,
-            lateral=ens.lateral,
-            track=ens.track,
-            wheel=ens.wheel,
-            contact=ens.contact,
-        )
+        roughness and model (on a discrete track its position too) and the sweep's settle, so
+        the series give the sweep's statistics at that point
+        (:meth:`wheelrail.EnsembleResult.simulate`)."""
+        return self.at(**point).simulate(i)
 
     @cached_property
     def data(self):
@@ -623,6 +656,8 @@ def sweep(
     track=None,
     wheel=None,
     contact=None,
+    position=None,
+    moving=None,
     duration=None,
     dt=None,
     settle=None,
@@ -642,8 +677,10 @@ def sweep(
         ``contact.<field>`` (any field of :class:`~wheelrail.Contact`, e.g.
         ``contact.small_mass``, ``contact.creep_law``), and ``track``: a list of
         :class:`~wheelrail.TrackModel` (labelled ``"0"``, ``"1"``, ...) or a dict
-        ``{label: TrackModel}``. Every combination is a grid point. (Defects are not an axis:
-        see the module docstring.)
+        ``{label: TrackModel}`` (a :class:`~wheelrail.DiscreteTrack` too: the contact moving
+        over discrete sleepers, as in :func:`wheelrail.ensemble`), and, on a discrete track,
+        ``position`` (where the contact starts, a fraction of the bay). Every combination is a
+        grid point. (Defects are not an axis: see the module docstring.)
     n : int
         Realisations per grid point.
     spectrum : RoughnessSpectrum
@@ -654,9 +691,11 @@ def sweep(
         ``"point"``: each point's realisations from its own seed, derived from ``seed`` and the
         point's model (independent points; a point does not depend on the rest of the grid).
         ``"common"``: the same phases at every point (common random numbers). Module docstring.
-    load, offset, speed, lateral, track, wheel, contact
+    load, offset, speed, lateral, track, wheel, contact, position, moving
         The model where it is not swept (None: :func:`wheelrail.ensemble`'s defaults, the
-        paper's case). A parameter cannot be both an axis and fixed.
+        paper's case; ``position`` and ``moving`` apply to a
+        :class:`~wheelrail.DiscreteTrack`, as for :func:`wheelrail.ensemble`). A parameter
+        cannot be both an axis and fixed.
     duration, dt, settle, chunk
         As for :func:`wheelrail.ensemble` (None: its defaults). ``chunk`` is realisations per
         task.
@@ -723,6 +762,8 @@ def sweep(
         "track": track,
         "wheel": wheel,
         "contact": contact,
+        "position": position,
+        "moving": moving,
     }
     for a in axes:
         if "." not in a.name and given[a.name] is not None:
@@ -730,8 +771,15 @@ def sweep(
                 a.name, f"given both as a grid axis and as a fixed value, got {given[a.name]!r}"
             )
     base = {k: (_ENSEMBLE[k] if v is None else v) for k, v in given.items()}
-    # The base model once (its None groups filled in: the paper's wheel, contact and track).
-    _, (base["track"], base["wheel"], base["contact"]) = _kernel_args(**base)
+    # The base model once (its None groups filled in: the paper's wheel, contact and track; a
+    # discrete track is kept as it is, its modes solved once by the first point's check).
+    checked = {k: base[k] for k in _MODEL_NAMES}
+    discrete = isinstance(base["track"], DiscreteTrack)
+    if discrete:
+        checked["track"] = None
+    _, (track_model, base["wheel"], base["contact"]) = _kernel_args(**checked)
+    if not discrete:
+        base["track"] = track_model
     options = {"duration": duration, "dt": dt, "settle": settle, "chunk": chunk}
     options = {k: v for k, v in options.items() if v is not None}
     options["window"] = window  # None is a window too: the rectangular one, as for ensemble()
@@ -758,6 +806,10 @@ def sweep(
     for point in points:
         _check_point(base, point, step)
         models.append(_model(base, point))
+    duration_ = validation.positive("duration", options.get("duration", _ENSEMBLE["duration"]))
+    for point, m in zip(points, models):
+        if isinstance(m["track"], DiscreteTrack):
+            _check_path(m, point, step, duration_)
     with warnings.catch_warnings():  # (the checks above gave the units warnings, once)
         warnings.filterwarnings("ignore", message=_UNITS_WARNINGS, category=UserWarning)
         seeds = [seed if streams == "common" else point_seed(seed, m) for m in models]

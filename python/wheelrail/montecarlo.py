@@ -760,6 +760,14 @@ def ensemble(
     ((4,), 4)
     >>> len(ens.failed)
     0
+
+    On discrete sleepers, the contact starting at mid-span:
+
+    >>> from wheelrail import DiscreteTrack
+    >>> track = DiscreteTrack(n_bays=9, elements_per_bay=4, end_bays=2)
+    >>> ens = ensemble(2, seed=1, duration=0.01, settle=0.005, track=track, position=0.5)
+    >>> bool(ens.simulate(1).peak_vertical_force == ens.peak_vertical_force[1])
+    True
     """
     n = _count("n", n)
     seed = _count("seed", seed, minimum=0)

@@ -422,10 +422,10 @@ def track(value: Any, default, cls: type):
         # (By name: wheelrail.discrete itself uses this module.)
         raise _fail(
             "track",
-            "a DiscreteTrack (the rail on discrete sleepers) is taken by wheelrail.simulate() "
-            "and wheelrail.ensemble() (the contact moving over it) and "
+            "a DiscreteTrack (the rail on discrete sleepers) is taken by wheelrail.simulate(), "
+            "wheelrail.ensemble() and wheelrail.sweep() (the contact moving over it) and "
             "wheelrail.linear.transfer_functions() (at a fixed position) only; the other entry "
-            "points (the sweeps, reproduce, impact studies, stable_time_step) need a "
+            "points (reproduce, impact studies, stable_time_step, state_space) need a "
             "wheelrail.TrackModel, got DiscreteTrack",
         )
     return default() if value is None else instance("track", value, cls)

@@ -119,6 +119,7 @@ def test_simulate_on_discrete_sleepers(tmp_path):
     assert "9 bays of discrete sleepers" in p.stdout and "from 0.5 of a bay" in p.stdout
     with np.load(tmp_path / "e" / "ensemble.npz") as z:
         assert z["peak_vertical_force"].shape == (2,) and np.all(z["ok"])
+        assert z["position"] == 0.5 and z["moving"]
     p = run(
         "sweep", "-n", "1", "--seed", "1", "--offset", "0.01,0.02", "--sleepers", "9",
         "--end-bays", "2", "--position", "0.5", "--duration", "0.01", "--settle", "0.002",

@@ -233,3 +233,16 @@ def test_a_sweep_names_a_bad_discrete_point_before_any_runs(grid, kwargs, parame
     with pytest.raises(InputError) as e:
         wr.sweep(grid, 1, seed=1, **kwargs)
     assert e.value.parameter == parameter, e.value
+
+
+def test_a_dask_cluster_is_bit_identical(ens, moving_track):
+    # Dask sends the task's arrays as out-of-band buffers (possibly unaligned on arrival): the
+    # job realigns the laid-out modes before the kernel reads them.
+    distributed = pytest.importorskip("dask.distributed")
+    with distributed.LocalCluster(
+        n_workers=1, processes=True, threads_per_worker=1, dashboard_address=None
+    ) as cluster:
+        with distributed.Client(cluster) as client:
+            res = ensemble(4, seed=1, track=moving_track, position=X, keep=KEEP, chunk=2,
+                           executor=client.get_executor(), **SHORT)  # fmt: skip
+    assert_same(ens, res)

@@ -586,6 +586,8 @@ class EnsembleResult:
         data["failed_index"] = np.array([f.index for f in self.failed], dtype=np.int64)
         for k in ("n", "seed", "dt", "duration", "settle", "speed", "load", "offset", "lateral"):
             data[k] = np.asarray(getattr(self, k))
+        if self.position is not None:  # on discrete sleepers
+            data["position"], data["moving"] = np.asarray(self.position), np.asarray(self.moving)
         np.savez(path, **data)
 
     def summary(self) -> str:

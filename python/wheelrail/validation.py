@@ -422,10 +422,11 @@ def track(value: Any, default, cls: type):
         # (By name: wheelrail.discrete itself uses this module.)
         raise _fail(
             "track",
-            "a DiscreteTrack (the rail on discrete sleepers) is taken by wheelrail.simulate() "
-            "(the contact moving over it) and wheelrail.linear.transfer_functions() (at a fixed "
-            "position) only; the ensemble and the sweeps need a wheelrail.TrackModel, "
-            "got DiscreteTrack",
+            "a DiscreteTrack (the rail on discrete sleepers) is taken by wheelrail.simulate(), "
+            "wheelrail.ensemble() and wheelrail.sweep() (the contact moving over it) and "
+            "wheelrail.linear.transfer_functions() (at a fixed position) only; the other entry "
+            "points (reproduce, impact studies, stable_time_step, state_space) need a "
+            "wheelrail.TrackModel, got DiscreteTrack",
         )
     return default() if value is None else instance("track", value, cls)
 

@@ -427,3 +427,27 @@ def test_exported():
 
     assert sw.sweep is sweep and cf.contact_filter is wheelrail.contact_filter
     assert "sweep" in wheelrail.__all__ and "SweepResult" in wheelrail.__all__
+
+
+def test_a_point_where_every_realisation_fails_has_nan_percentiles_without_a_warning(tmp_path):
+    # contact.small_mass = 0.3 kg passes the dt check at the static equilibrium but leaves the
+    # RK4 region when f_v grows (measured: all three realisations diverge); the percentiles of
+    # that point are NaN, those of the other point are the numpy ones, and no RuntimeWarning
+    # ("All-NaN slice") escapes (the suite turns warnings into errors).
+    res = sweep({"contact.small_mass": [1.0, 0.3]}, 3, seed=0, **SHORT)
+    ok = res.statistics["ok"]
+    assert ok[0].all() and not ok[1].any()
+    p = res.percentiles("peak_vertical_force")
+    assert np.all(np.isnan(p[:, 1]))
+    want = np.percentile(res.statistics["peak_vertical_force"][0], (5, 50, 95))
+    np.testing.assert_array_equal(p[:, 0], want)
+    assert res.percentiles("peak_vertical_force", 50).shape == (2,)
+    # and the CLI's summary says so rather than crashing
+    from wheelrail.cli import main
+
+    code = main(
+        ["sweep", "--grid", "contact.small_mass=0.3,0.3001", "-n", "2", "--duration", "0.02",
+         "--out", str(tmp_path), "--no-figures"]
+    )  # fmt: skip
+    assert code == 0
+    assert "no realisation completed" in (tmp_path / "summary.txt").read_text()

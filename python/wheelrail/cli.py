@@ -776,12 +776,18 @@ def _cmd_sweep(args) -> int:
             handle.write(f',"{message}"\n')
     ok = res.statistics["ok"]
     peak = res.percentiles("peak_vertical_force", (5, 50, 95))
+    if np.any(ok):
+        spread = (
+            f"peak vertical force over the grid: median {np.nanmedian(peak[1]) / 1e3:.2f} kN (5 % "
+            f"point {np.nanmin(peak[0]) / 1e3:.2f} to 95 % point {np.nanmax(peak[2]) / 1e3:.2f})"
+        )
+    else:
+        spread = "peak vertical force over the grid: no realisation completed (see failed.csv)"
     lines = [
         f"{res!r}",
         f"grid: {', '.join(f'{k} = {list(v)}' for k, v in res.axes.items())}",
         f"spectrum {name}; {int(ok.sum())} of {ok.size} realisations completed",
-        f"peak vertical force over the grid: median {np.nanmedian(peak[1]) / 1e3:.2f} kN "
-        f"(5 % point {np.nanmin(peak[0]) / 1e3:.2f} to 95 % point {np.nanmax(peak[2]) / 1e3:.2f})",
+        spread,
         f"dataset: {os.path.basename(written)} "
         f"({'netCDF' if written.endswith('.nc') else 'CSV, xarray not installed'})",
     ]

@@ -573,10 +573,17 @@ class SweepResult:
 
     def percentiles(self, statistic: str, q=(5, 50, 95)) -> np.ndarray:
         """Percentiles ``q`` (%) of a statistic over the successful realisations of each grid
-        point, shape ``(len(q), *shape)``."""
+        point, shape ``(len(q), *shape)`` (``shape`` for a scalar ``q``); NaN at a point where
+        no realisation completed."""
         validation.one_of("statistic", statistic, tuple(self.statistics))
         x = np.where(self.statistics["ok"], self.statistics[statistic], np.nan).astype(float)
-        return np.nanpercentile(x, q, axis=-1)
+        qa = np.atleast_1d(np.asarray(q, dtype=float))
+        out = np.full((qa.size, *x.shape[:-1]), np.nan)
+        # (points without a completed realisation are left NaN explicitly: numpy would warn)
+        some = np.any(~np.isnan(x), axis=-1)
+        if np.any(some):
+            out[:, some] = np.nanpercentile(x[some], qa, axis=-1)
+        return out[0] if np.ndim(q) == 0 else out
 
     def plot(self, statistics=None, q=(5, 50, 95)):
         """Each statistic against the first axis: the median over realisations as a line with

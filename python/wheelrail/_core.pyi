@@ -14,6 +14,7 @@ __all__ = [
     "ensemble",
     "ensemble_roughness",
     "simulate",
+    "simulate_moving",
     "stability_limit",
     "statistics",
 ]

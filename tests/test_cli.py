@@ -11,7 +11,7 @@ import sys
 import numpy as np
 import pytest
 
-from wheelrail import cli
+from wheelrail import InputError, cli
 from wheelrail.reproduce import CASES
 
 # every file `wheelrail reproduce` writes
@@ -131,6 +131,24 @@ def test_simulate_on_discrete_sleepers(tmp_path):
     assert p.returncode == 2 and "sleepers" in p.stderr
 
 
+def test_sleeper_options_only_where_they_apply(capsys):
+    # --position without --sleepers used to be ignored silently (the continuous track is the same
+    # everywhere): now it names itself; commands that do not take a DiscreteTrack do not have the
+    # options at all.
+    from wheelrail.cli import build_parser, model_from_args
+
+    for flag, value in (("--position", "0.5"), ("--end-bays", "3")):
+        args = build_parser().parse_args(["simulate", flag, value])
+        with pytest.raises(InputError, match=f"^{flag[2:].replace('-', '_')}: "):
+            model_from_args(args)
+    args = build_parser().parse_args(["simulate", "--sleepers", "9", "--end-bays", "2"])
+    assert model_from_args(args)["position"] == 0.0
+    for command in (["reproduce"], ["impact", "--flat", "0.05"]):
+        with pytest.raises(SystemExit):
+            build_parser().parse_args([*command, "--out", "d", "--sleepers", "9"])
+        assert "unrecognized arguments: --sleepers" in capsys.readouterr().err
+
+
 def test_simulate_reads_a_spectrum_csv(tmp_path):
     from wheelrail import CORRUGATED_140
 
@@ -242,7 +260,8 @@ def test_ensemble_command_writes_its_files(tmp_path):
 
 def test_every_command_shares_the_model_options():
     """One set of model options (cli.add_model_options): the same names and defaults for
-    simulate and ensemble; reproduce has all but the case (its cases are the paper's)."""
+    simulate and ensemble; reproduce has all but the case (its cases are the paper's) and the
+    discrete track's (it takes a TrackModel only)."""
     parser = cli.build_parser()
     commands = parser.parse_args(["simulate"])._commands
 
@@ -257,7 +276,9 @@ def test_every_command_shares_the_model_options():
     simulate, ensemble, reproduce = options("simulate"), options("ensemble"), options("reproduce")
     assert simulate == ensemble
     case = {o for o in simulate if o[0] in ("--load", "--offset", "--lateral", "--no-lateral")}
-    assert len(case) == 4 and reproduce == simulate - case
+    discrete = {o for o in simulate if o[0] in ("--sleepers", "--end-bays", "--position")}
+    assert len(case) == 4 and len(discrete) == 3
+    assert reproduce == simulate - case - discrete
     for name in ("simulate", "ensemble"):
         assert parser.parse_args([name, "--out", "x", "--no-lateral"]).lateral is False
 

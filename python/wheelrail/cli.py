@@ -149,7 +149,12 @@ class _Axis(argparse.Action):
 
 
 def add_model_options(
-    p: argparse.ArgumentParser, *, case: bool = True, speed: bool = True, axes: bool = False
+    p: argparse.ArgumentParser,
+    *,
+    case: bool = True,
+    speed: bool = True,
+    axes: bool = False,
+    sleepers: bool = False,
 ) -> None:
     """Add the model options shared by every command to ``p``.
 
@@ -161,6 +166,8 @@ def add_model_options(
     :mod:`wheelrail.validation`'s, as for the library.  ``axes=True`` (``wheelrail sweep``) makes
     ``--load``, ``--offset``, ``--speed`` and ``--lateral`` take a grid axis (``START:STOP:STEP``
     or a comma list, :func:`wheelrail.sweeps.parse_axis`), collected in order in ``args.axes``.
+    ``sleepers=True`` (the commands that take a :class:`~wheelrail.DiscreteTrack`) adds
+    ``--sleepers N_BAYS``, ``--end-bays`` and ``--position``.
 
     Examples
     --------
@@ -234,11 +241,13 @@ def add_model_options(
         help="time-domain realisation of the track transfer functions (default: modal); "
         "the number of roughness realisations is -n",
     )  # fmt: skip
+    if not sleepers:
+        return
     t.add_argument(
         "--sleepers", metavar="N_BAYS", type=int, default=None,
         help="the rail on N_BAYS bays of discrete sleepers (DiscreteTrack.for_moving_wheel: "
         "Table 1 per support, 12 elements per bay; 41 is its default), the contact moving over "
-        "it; 'simulate', 'ensemble' and 'sweep' only (docs/discrete.md)",
+        "it (docs/discrete.md)",
     )  # fmt: skip
     t.add_argument(
         "--end-bays", metavar="N", type=int, default=None,
@@ -246,7 +255,7 @@ def add_model_options(
         "DiscreteTrack's, 10)",
     )  # fmt: skip
     t.add_argument(
-        "--position", metavar="X", type=float, default=0.0,
+        "--position", metavar="X", type=float, default=None,
         help="with --sleepers: where the contact starts, a fraction of the central bay from a "
         "sleeper (default 0: above a sleeper)",
     )  # fmt: skip
@@ -255,7 +264,8 @@ def add_model_options(
 def model_from_args(args: argparse.Namespace) -> dict:
     """The model keyword arguments of :func:`wheelrail.simulate` from the options of
     :func:`add_model_options`: ``speed``, ``track``, ``wheel``, ``contact`` and, where the
-    command has them, ``load``, ``offset`` and ``lateral``.
+    command has them, ``load``, ``offset`` and ``lateral``; with ``--sleepers``, ``position``
+    too (``--position`` or ``--end-bays`` without ``--sleepers`` is an error naming it).
 
     Examples
     --------
@@ -267,6 +277,13 @@ def model_from_args(args: argparse.Namespace) -> dict:
 
     track: Any
     sleepers = getattr(args, "sleepers", None)
+    if sleepers is None:
+        for name in ("position", "end_bays"):
+            if getattr(args, name, None) is not None:
+                flag = "--" + name.replace("_", "-")
+                raise validation.error(
+                    name, f"{flag} applies to --sleepers only, got {flag} {getattr(args, name)}"
+                )
     if sleepers is not None:
         from .discrete import DiscreteTrack
 
@@ -296,6 +313,8 @@ def model_from_args(args: argparse.Namespace) -> dict:
     for name in ("speed", "load", "offset", "lateral"):
         if hasattr(args, name):
             model[name] = getattr(args, name)
+    if sleepers is not None:
+        model["position"] = 0.0 if args.position is None else args.position
     return model
 
 
@@ -363,7 +382,7 @@ def build_parser() -> argparse.ArgumentParser:
         "spectrum and print peak forces and contact statistics; every model parameter is an "
         "option (defaults: the paper's values).",
     )
-    add_model_options(sim)
+    add_model_options(sim, sleepers=True)
     _add_common_run_options(sim, duration=0.11, seed=1)
     r = sim.add_argument_group("roughness")
     r.add_argument(
@@ -405,7 +424,7 @@ def build_parser() -> argparse.ArgumentParser:
         "-n", "--realisations", type=_count, default=1000, help="realisations (default: 1000)"
     )  # fmt: skip
     ens.add_argument("--out", required=True, metavar="DIR", help="output directory (created)")
-    add_model_options(ens)
+    add_model_options(ens, sleepers=True)
     _add_common_run_options(ens, duration=0.11, seed=0)
     e = ens.add_argument_group("ensemble")
     e.add_argument(
@@ -484,7 +503,7 @@ def build_parser() -> argparse.ArgumentParser:
         help="an axis of any wheel.<field> or contact.<field> (or offset, load, speed, "
         "lateral); repeatable",
     )  # fmt: skip
-    add_model_options(swp, axes=True)
+    add_model_options(swp, axes=True, sleepers=True)
     _add_common_run_options(swp, duration=0.11, seed=0)
     e = swp.add_argument_group("sweep")
     e.add_argument(
@@ -561,8 +580,6 @@ def _cmd_simulate(args) -> int:
         bandwidth=args.bandwidth, cutoff=args.cutoff, fade_in=args.fade_in,
     )  # fmt: skip
     outputs = None if args.outputs is None else [n.strip() for n in args.outputs.split(",")]
-    if args.sleepers is not None:
-        model["position"] = args.position
     result = simulate(roughness, args.dt, outputs=outputs, every=args.every, **model)
     print(result.summary())
     if args.out is not None:
@@ -652,7 +669,6 @@ def _cmd_ensemble(args) -> int:
         chunk=args.chunk,
         progress=not args.quiet,
         **model_from_args(args),
-        **({} if args.sleepers is None else {"position": args.position}),
     )
     os.makedirs(args.out, exist_ok=True)
     res.to_csv(os.path.join(args.out, "statistics.csv"))
@@ -749,8 +765,6 @@ def _cmd_sweep(args) -> int:
     for key in grid:
         if "." not in key:
             model.pop(key, None)
-    if args.sleepers is not None:
-        model["position"] = args.position
     res = sweep(
         grid,
         args.realisations,

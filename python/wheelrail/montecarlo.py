@@ -31,7 +31,6 @@ import numpy as np
 
 from . import _core, spectra, validation
 from ._core import SimulationError
-from .discrete import DiscreteTrack
 from .paper import SETTLE, SPEED
 from .roughness import (
     CORRUGATED_140,
@@ -40,8 +39,10 @@ from .roughness import (
     period_samples,
     random_phases,
 )
+from .simulation import STATISTICS as _RUN_STATISTICS
 from .simulation import (
     SimulationResult,
+    _discrete_track,
     _kernel_args,
     _moving_run,
     _stability_limit,
@@ -73,17 +74,9 @@ BAND_OUTPUTS = {
     "rail_lateral": 1e-6,
 }
 
-#: Per-realisation scalar statistics (attributes of :class:`EnsembleResult`).
-STATISTICS = (
-    "peak_vertical_force",
-    "min_vertical_force",
-    "mean_vertical_force",
-    "rms_vertical_force",
-    "peak_lateral_force",
-    "rms_lateral_force",
-    "contact_loss_fraction",
-    "contact_loss_events",
-)
+#: Per-realisation scalar statistics (attributes of :class:`EnsembleResult`): those of
+#: :class:`~wheelrail.SimulationResult` but the wheel's lateral drift.
+STATISTICS = tuple(name for name in _RUN_STATISTICS if name != "wheel_lateral_drift")
 
 #: Series that ``keep=`` can keep in full (those of :class:`wheelrail.SimulationResult` but time).
 KEEPABLE = tuple(name for name in SimulationResult.SERIES if name != "time")
@@ -773,14 +766,7 @@ def ensemble(
     """
     n = _count("n", n)
     seed = _count("seed", seed, minimum=0)
-    discrete = track if isinstance(track, DiscreteTrack) else None
-    if discrete is None and (position != 0.0 or moving is not True):
-        raise validation.error(
-            "position" if position != 0.0 else "moving",
-            f"applies to a DiscreteTrack only (the continuous track is the same everywhere), "
-            f"got track {type(track).__name__}",
-        )
-    moving = validation.boolean("moving", moving)
+    discrete, moving = _discrete_track(track, position, moving)
     # The model first (as in simulate()): a units slip in the offset or speed is named first.
     # On a discrete track the lateral, cross and torsional blocks are Table 2's.
     kernel, (track, wheel, contact) = _kernel_args(

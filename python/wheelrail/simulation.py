@@ -68,6 +68,20 @@ def _paper_track() -> TrackModel:
     return TrackModel.paper()
 
 
+def _discrete_track(track, position, moving) -> tuple[DiscreteTrack | None, bool]:
+    """The :class:`DiscreteTrack` in ``track`` (None for the continuous track) and ``moving``
+    checked; ``position`` and ``moving`` apply to a discrete track only (``position`` itself is
+    checked against the track's path, :func:`wheelrail.moving.contact_path`)."""
+    discrete = track if isinstance(track, DiscreteTrack) else None
+    if discrete is None and (position != 0.0 or moving is not True):
+        raise validation.error(
+            "position" if position != 0.0 else "moving",
+            f"applies to a DiscreteTrack only (the continuous track is the same everywhere), "
+            f"got track {type(track).__name__}",
+        )
+    return discrete, validation.boolean("moving", moving)
+
+
 def _kernel_args(
     load, offset, speed, lateral, track, wheel, contact
 ) -> tuple[dict[str, Any], tuple[TrackModel, Wheel, Contact]]:
@@ -505,14 +519,7 @@ def simulate(
     True
     """
     # The model first: a units slip in the offset or the speed is named before dt is judged.
-    discrete = track if isinstance(track, DiscreteTrack) else None
-    if discrete is None and (position != 0.0 or moving is not True):
-        raise validation.error(
-            "position" if position != 0.0 else "moving",
-            f"applies to a DiscreteTrack only (the continuous track is the same everywhere), "
-            f"got track {type(track).__name__}",
-        )
-    moving = validation.boolean("moving", moving)
+    discrete, moving = _discrete_track(track, position, moving)
     # On a discrete track the lateral, cross and torsional blocks are Table 2's.
     args, (track, wheel, contact) = _kernel_args(
         load, offset, speed, lateral, None if discrete is not None else track, wheel, contact

@@ -1053,10 +1053,7 @@ impl Model {
 
     /// Run and return every output series (length = `roughness.len()`).
     pub fn simulate(&self, roughness: &[f64], dt: f64, opts: &RunOptions) -> Result<Series> {
-        let mut series = Series::new(roughness.len(), &Recording::default())?;
-        let mut ws = Workspace::new(self);
-        self.run(roughness, dt, opts, &mut ws, &mut series)?;
-        Ok(series)
+        simulate_with(self, roughness, dt, opts)
     }
 
     /// Run, keeping what `rec` asks for, with the [`Summary`] of every sample `i >= settle`
@@ -1070,25 +1067,81 @@ impl Model {
         rec: &Recording,
         settle: usize,
     ) -> Result<(Series, Summary)> {
-        let mut series = Series::new(roughness.len(), rec)?;
-        let mut ws = Workspace::new(self);
-        let stats = Statistics::new(self.load);
-        if series.full {
-            // Every sample of every series is kept: the statistics are taken from f_v, f_l and
-            // y_w after the run (the same pushes in the same order as while stepping, so the
-            // same bits), and the step loop is the plain full recording's.
-            self.run(roughness, dt, opts, &mut ws, &mut series)?;
-            let (fv, fl, yw) = (series.row(0), series.row(1), series.row(5));
-            let summary = summarise(fv, fl, yw, settle, self.load);
-            return Ok((series, summary));
-        }
-        let mut obs = Windowed {
-            start: settle,
-            stats,
-            inner: Selected(&mut series),
-        };
-        self.run(roughness, dt, opts, &mut ws, &mut obs)?;
-        let summary = obs.stats.summary();
-        Ok((series, summary))
+        record_with(self, roughness, dt, opts, rec, settle)
     }
+}
+
+/// A model that runs from its static equilibrium under any [`Observer`]: the continuous track's
+/// [`Model`] and the moving contact's `MovingModel` share [`simulate_with`] and [`record_with`].
+pub(crate) trait ObservedRun {
+    /// The static load W, N (the statistics' reference).
+    fn static_load(&self) -> f64;
+    /// One run over `roughness`, every sample passed to `obs`.
+    fn run_observed<O: Observer>(
+        &self,
+        roughness: &[f64],
+        dt: f64,
+        opts: &RunOptions,
+        obs: &mut O,
+    ) -> Result<()>;
+}
+
+impl ObservedRun for Model {
+    fn static_load(&self) -> f64 {
+        self.load
+    }
+
+    fn run_observed<O: Observer>(
+        &self,
+        roughness: &[f64],
+        dt: f64,
+        opts: &RunOptions,
+        obs: &mut O,
+    ) -> Result<()> {
+        let mut ws = Workspace::new(self);
+        self.run(roughness, dt, opts, &mut ws, obs)
+    }
+}
+
+/// Run `model` and return every output series (length = `roughness.len()`).
+pub(crate) fn simulate_with<M: ObservedRun>(
+    model: &M,
+    roughness: &[f64],
+    dt: f64,
+    opts: &RunOptions,
+) -> Result<Series> {
+    let mut series = Series::new(roughness.len(), &Recording::default())?;
+    model.run_observed(roughness, dt, opts, &mut series)?;
+    Ok(series)
+}
+
+/// Run `model`, keeping what `rec` asks for, with the [`Summary`] of every sample `i >= settle`
+/// (NaN statistics if the window is empty); the buffers are allocated before stepping, fallibly.
+pub(crate) fn record_with<M: ObservedRun>(
+    model: &M,
+    roughness: &[f64],
+    dt: f64,
+    opts: &RunOptions,
+    rec: &Recording,
+    settle: usize,
+) -> Result<(Series, Summary)> {
+    let mut series = Series::new(roughness.len(), rec)?;
+    let load = model.static_load();
+    if series.full {
+        // Every sample of every series is kept: the statistics are taken from f_v, f_l and
+        // y_w after the run (the same pushes in the same order as while stepping, so the
+        // same bits), and the step loop is the plain full recording's.
+        model.run_observed(roughness, dt, opts, &mut series)?;
+        let (fv, fl, yw) = (series.row(0), series.row(1), series.row(5));
+        let summary = summarise(fv, fl, yw, settle, load);
+        return Ok((series, summary));
+    }
+    let mut obs = Windowed {
+        start: settle,
+        stats: Statistics::new(load),
+        inner: Selected(&mut series),
+    };
+    model.run_observed(roughness, dt, opts, &mut obs)?;
+    let summary = obs.stats.summary();
+    Ok((series, summary))
 }

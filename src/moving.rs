@@ -39,12 +39,13 @@ use num_complex::Complex64;
 use crate::contact::Contact;
 use crate::error::{Error, Result};
 use crate::integrate::{
-    accumulate, rk4_amplification, rk4_limit, stage_arg, validate_input, Flexible, Observer,
-    Recording, Rigid, RunOptions, Selected, Series, WheelPart,
+    accumulate, record_with, rk4_amplification, rk4_limit, simulate_with, stage_arg,
+    validate_input, Flexible, ObservedRun, Observer, Recording, Rigid, RunOptions, Series,
+    WheelPart,
 };
 use crate::model::{Dynamics, Model, Operating, Wheel, MECH_STATES};
 use crate::simd::F4;
-use crate::statistics::{summarise, Statistics, Summary, Windowed};
+use crate::statistics::Summary;
 use crate::track::{ModalStep, ModalTrack, StageForces, TrackDynamics, TrackModel};
 use crate::wheel::WheelStep;
 
@@ -1195,9 +1196,7 @@ impl MovingModel {
 
     /// Run and return every output series.
     pub fn simulate(&self, roughness: &[f64], dt: f64, opts: &RunOptions) -> Result<Series> {
-        let mut series = Series::new(roughness.len(), &Recording::default())?;
-        self.run(roughness, dt, opts, &mut series)?;
-        Ok(series)
+        simulate_with(self, roughness, dt, opts)
     }
 
     /// Run, keeping what `rec` asks for, with the [`Summary`] of the samples `i >= settle`
@@ -1210,22 +1209,23 @@ impl MovingModel {
         rec: &Recording,
         settle: usize,
     ) -> Result<(Series, Summary)> {
-        let mut series = Series::new(roughness.len(), rec)?;
-        let load = self.model.load;
-        if series.full {
-            self.run(roughness, dt, opts, &mut series)?;
-            let (fv, fl, yw) = (series.row(0), series.row(1), series.row(5));
-            let summary = summarise(fv, fl, yw, settle, load);
-            return Ok((series, summary));
-        }
-        let mut obs = Windowed {
-            start: settle,
-            stats: Statistics::new(load),
-            inner: Selected(&mut series),
-        };
-        self.run(roughness, dt, opts, &mut obs)?;
-        let summary = obs.stats.summary();
-        Ok((series, summary))
+        record_with(self, roughness, dt, opts, rec, settle)
+    }
+}
+
+impl ObservedRun for MovingModel {
+    fn static_load(&self) -> f64 {
+        self.model.load
+    }
+
+    fn run_observed<O: Observer>(
+        &self,
+        roughness: &[f64],
+        dt: f64,
+        opts: &RunOptions,
+        obs: &mut O,
+    ) -> Result<()> {
+        self.run(roughness, dt, opts, obs)
     }
 }
 

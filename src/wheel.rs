@@ -22,7 +22,7 @@ use num_complex::Complex64;
 
 use crate::error::{Error, Result};
 use crate::simd::F4;
-use crate::track::ClosedFormRk4;
+use crate::track::{start_sums, ClosedFormRk4};
 
 /// The wheel's modes at the contact point (one entry per mode, SI; already split for rotation).
 #[derive(Debug, Clone, PartialEq, Default)]
@@ -438,15 +438,7 @@ impl WheelStep {
 
     /// The force-free stage outputs of the step from `x` and of the step after it (D(x)).
     pub fn start(&self, x: &[f64]) -> (WheelOutputs, WheelOutputs) {
-        let (mut y, mut d) = ([0.0; OUTPUTS], [0.0; OUTPUTS]);
-        for (i, (wp, wpr)) in self.start.iter().enumerate() {
-            let (c, l) = (i / LANES, i % LANES);
-            let z = Complex64::new(x[2 * LANES * c + l], x[2 * LANES * c + LANES + l]);
-            for o in 0..OUTPUTS {
-                y[o] += (wp[o] * z).re;
-                d[o] += (wpr[o] * z).re;
-            }
-        }
+        let (y, d) = start_sums(&self.start, x);
         (unpack(y), unpack(d))
     }
 

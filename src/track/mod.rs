@@ -24,7 +24,8 @@ mod modal;
 
 pub(crate) use companion::{CompanionTrack, FusedStages};
 pub(crate) use modal::{
-    ClosedFormRk4, LaneForces, LaneOutputs, ModalStep, ModalTrack, StageForces, PASS_PIECES,
+    start_sums, ClosedFormRk4, LaneForces, LaneOutputs, ModalStep, ModalTrack, StageForces,
+    PASS_PIECES,
 };
 
 use crate::simd::F4;

@@ -530,6 +530,26 @@ impl ModalTrack {
     }
 }
 
+/// The stage-output sums `(Σ Re(wp_o z), Σ Re(wpr_o z))` over the modes at the start of a run,
+/// each mode's complex state z read from the chunked layout of `x` (u in lanes 0..4 of a chunk,
+/// v in lanes 4..8): Y(x) and D(x) of the closed-form step, for the track's and the wheel's
+/// modes alike.
+pub(crate) fn start_sums<const N: usize>(
+    weights: &[([Complex64; N], [Complex64; N])],
+    x: &[f64],
+) -> ([f64; N], [f64; N]) {
+    let (mut y, mut d) = ([0.0; N], [0.0; N]);
+    for (i, (wp, wpr)) in weights.iter().enumerate() {
+        let (c, l) = (i / LANES, i % LANES);
+        let z = Complex64::new(x[2 * LANES * c + l], x[2 * LANES * c + LANES + l]);
+        for o in 0..N {
+            y[o] += (wp[o] * z).re;
+            d[o] += (wpr[o] * z).re;
+        }
+    }
+    (y, d)
+}
+
 impl ModalStep {
     /// Number of chunks (the unit [`ModalStep::advance`] works in).
     pub fn chunks(&self) -> usize {
@@ -539,15 +559,7 @@ impl ModalStep {
     /// The stage outputs of the step from `x` (Y_k(x)) and the force-free stage outputs of the step
     /// after it (D_k(x)), evaluated directly (at the start of a run).
     pub fn start(&self, x: &[f64]) -> (StageOutputs, StageOutputs) {
-        let (mut y, mut d) = ([0.0; START_SUMS], [0.0; START_SUMS]);
-        for (i, (wp, wpr)) in self.start.iter().enumerate() {
-            let (c, l) = (i / LANES, i % LANES);
-            let z = Complex64::new(x[2 * LANES * c + l], x[2 * LANES * c + LANES + l]);
-            for o in 0..START_SUMS {
-                y[o] += (wp[o] * z).re;
-                d[o] += (wpr[o] * z).re;
-            }
-        }
+        let (y, d) = start_sums(&self.start, x);
         let unpack = |s: [f64; START_SUMS]| StageOutputs {
             x: [s[0], s[1], s[2], s[3]],
             y: [s[4], s[5], s[6], s[7]],

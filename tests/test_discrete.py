@@ -428,3 +428,17 @@ def test_doctests():
 
     failures, _ = doctest.testmod(discrete, raise_on_error=False)
     assert failures == 0
+
+
+def test_every_point_receptance_takes_one_position():
+    # vertical_receptance, viscous_receptance and static_receptance share one check of the load
+    # point: an array of positions is an InputError naming position (static_receptance used to
+    # fail inside float()).
+    t = DiscreteTrack(n_bays=9, end_bays=2, elements_per_bay=4)
+    for call in (
+        lambda: t.vertical_receptance(100.0, position=[0.0, 0.5]),
+        lambda: t.viscous_receptance(100.0, position=[0.0, 0.5]),
+        lambda: t.static_receptance(position=[0.0, 0.5]),
+    ):
+        with pytest.raises(wr.InputError, match="^position: must be a single number"):
+            call()

@@ -534,6 +534,20 @@ class DiscreteTrack:
         nw, _ = _shape(np.array([xi]), le[e], mesh["phi"][e])
         return 2 * e + np.arange(4), nw[0]
 
+    def _load_point(self, position: Any) -> tuple[np.ndarray, np.ndarray, float, int]:
+        """The load at ``position`` (one fraction of the central bay): DOF indices and shape
+        values (:meth:`_load_vector`), and the loaded element's interior flexibility and index
+        (:meth:`_interior`)."""
+        x = _positions(position)
+        if x.ndim:
+            raise validation.error(
+                "position", f"must be a single number, got an array of shape {x.shape}"
+            )
+        s_x = float(self.position(x))
+        dofs, n = self._load_vector(s_x)
+        g, e = self._interior(s_x)
+        return dofs, n, g, e
+
     def _reflection(self) -> tuple[np.ndarray, np.ndarray] | None:
         """The mirror image about the rail's centre as a signed DOF permutation, or None.
 
@@ -562,8 +576,10 @@ class DiscreteTrack:
 
         Added to the nodal solution ``N^T u`` it makes the static deflection under a load
         inside an element exact (``wheelrail.timoshenko._point_flexibility``); zero at nodes.
-        Its loss factor is the element's: divide by ``1 + i eta_e`` (hysteretic) or
-        ``1 + i omega beta_e`` (viscous).
+        The hysteretic receptance gives it the element's loss factor (divided by
+        ``1 + i eta_e``); the viscous model keeps it undamped, a static series flexibility, as
+        the moving contact's kernel and the modal residual (:meth:`StateSpaceModes.static_residual`)
+        do (the rail's own damping on ~0.5 % of the receptance).
         """
         mesh, p = self._mesh(), self.params
         node_x, le = mesh["node_x"], mesh["le"]
@@ -609,14 +625,7 @@ class DiscreteTrack:
         True
         """
         arr = _frequencies(f)
-        x = _positions(position)
-        if x.ndim:
-            raise validation.error(
-                "position", f"must be a single number, got an array of shape {x.shape}"
-            )
-        s_x = float(self.position(x))
-        dofs, n = self._load_vector(s_x)
-        g, e = self._interior(s_x)
+        dofs, n, g, e = self._load_point(position)
         g_h = g / (1.0 + 1j * self._element_loss(e))
         k_r, k_i = self.stiffness_matrices()
         k = (k_r + 1j * k_i).tocsc()
@@ -636,10 +645,7 @@ class DiscreteTrack:
         ``damped=True`` uses the complex hysteretic stiffness (the ``f -> 0`` limit of
         :meth:`vertical_receptance`); otherwise the real stiffness.
         """
-        x = _positions(position)
-        s_x = float(self.position(x))
-        dofs, n = self._load_vector(s_x)
-        g, e = self._interior(s_x)
+        dofs, n, g, e = self._load_point(position)
         k_r, k_i = self.stiffness_matrices()
         k = (k_r + 1j * k_i) if damped else k_r
         rhs = np.zeros(k.shape[0], dtype=complex if damped else float)
@@ -716,14 +722,7 @@ class DiscreteTrack:
         1.0
         """
         arr = _frequencies(f)
-        x = _positions(position)
-        if x.ndim:
-            raise validation.error(
-                "position", f"must be a single number, got an array of shape {x.shape}"
-            )
-        s_x = float(self.position(x))
-        dofs, n = self._load_vector(s_x)
-        g, _ = self._interior(s_x)
+        dofs, n, g, _ = self._load_point(position)
         k_r, _ = self.stiffness_matrices()
         c = self.damping_matrix()
         m = self._mesh()["m"]

@@ -1083,6 +1083,25 @@ def pinned_pinned_frequency(
     return math.sqrt(w2) / (2.0 * math.pi)
 
 
+def _mark_pinned_pinned(track: DiscreteTrack, labelled: Any, *others: Any, color="0.4") -> float:
+    """Mark the track's pinned-pinned frequency (:func:`pinned_pinned_frequency`) with a dotted
+    vertical line on the frequency axes ``labelled`` (with its label) and ``others``; returns it.
+    (Shared by the receptance figure here and the time-domain figures of
+    :mod:`wheelrail.discrete_figures`.)"""
+    fpp = pinned_pinned_frequency(track.params, spacing=track.spacing)
+    for ax in (labelled, *others):
+        ax.axvline(fpp, color=color, ls=":", lw=1.0)
+    labelled.annotate(
+        f"pinned-pinned {fpp:.0f} Hz",
+        (fpp, labelled.get_ylim()[1]),
+        ha="right",
+        va="top",
+        fontsize=8,
+        rotation=90,
+    )
+    return fpp
+
+
 def plot_discrete_receptance(
     f: Any = None, track: DiscreteTrack | None = None, *, positions: Any = (0.0, 0.25, 0.5)
 ) -> Any:
@@ -1121,18 +1140,9 @@ def plot_discrete_receptance(
         label = {0.0: "above a sleeper", 0.5: "mid-span"}.get(float(x), f"x = {x:g} L")
         mag.semilogx(freq, 20 * np.log10(np.abs(a)), "-", lw=1.0, label=f"discrete, {label}")
         ph.semilogx(freq, np.degrees(np.angle(a)), "-", lw=1.0)
-    fpp = pinned_pinned_frequency(t.params, spacing=t.spacing)
     for ax in (mag, ph):
-        ax.axvline(fpp, color="0.5", ls=":", lw=1.0)
         ax.grid(True, which="both", alpha=0.3)
-    mag.annotate(
-        f"pinned-pinned {fpp:.0f} Hz",
-        (fpp, mag.get_ylim()[1]),
-        ha="right",
-        va="top",
-        fontsize=8,
-        rotation=90,
-    )
+    _mark_pinned_pinned(t, mag, ph, color="0.5")
     mag.set_ylabel("receptance, dB re 1 m/N")
     mag.set_title(
         f"vertical receptance: {t.n_bays} bays at L = {t.spacing:g} m, Table 1 per support"

@@ -14,7 +14,7 @@ from typing import Any
 
 import numpy as np
 
-from .discrete import DiscreteTrack, pinned_pinned_frequency
+from .discrete import DiscreteTrack, _mark_pinned_pinned
 from .moving import MOVING_FMAX
 from .paper import SPEED
 from .roughness import CORRUGATED_140, generate
@@ -154,16 +154,7 @@ def plot_discrete_paper_case(
         f, p = welch(fv[start:], fs=1.0 / dt, window="hann", nperseg=nper)
         band = (f >= fmin) & (f <= fmax)
         ax_s.semilogy(f[band], p[band], lw=lw, label=name)
-    fpp = pinned_pinned_frequency(t.params, spacing=t.spacing)
-    ax_s.axvline(fpp, color="0.4", ls=":", lw=1.0)
-    ax_s.annotate(
-        f"pinned-pinned {fpp:.0f} Hz",
-        (fpp, ax_s.get_ylim()[1]),
-        ha="right",
-        va="top",
-        fontsize=8,
-        rotation=90,
-    )
+    _mark_pinned_pinned(t, ax_s)
     ax_t.set_xlabel("time, ms")
     ax_t.set_ylabel("f_v, kN")
     ax_t.set_title(

@@ -1,4 +1,4 @@
-"""Benchmark: the batched kernel (four realisations per core in SIMD lanes, issue 15) against one
+"""Benchmark: the batched kernel (eight realisations per core in SIMD lanes, issue 15) against one
 scalar ``simulate()`` of the paper case, and the ensemble it drives.
 
 The paper case: CORRUGATED_140 roughness at W = 100 kN, delta = 10 mm, 140 km/h, 0.11 s at
@@ -8,8 +8,9 @@ of the machine's load hits every line alike):
 1. ``wheelrail.simulate(r, dt)``: the scalar kernel as a user calls it (stability check, every
    series recorded);
 2. the scalar kernel with statistics only (``_core.simulate(..., outputs=[], check_step=False)``);
-3. the batched kernel with statistics only (``_core.batch_statistics`` on four roughness rows,
-   ``check_step=False``), per realisation;
+3. the batched kernel with statistics only (``_core.batch_statistics`` on eight roughness rows,
+   ``check_step=False``), per realisation: on a CPU with AVX-512 both its AVX-512 path (one
+   register of eight lanes, the default) and its AVX2 path (two registers of four), else AVX2;
 4. every ``--ensemble-every`` repeats: ``wheelrail.ensemble`` of ``--n`` (1000) paper-case
    realisations with Hann band statistics on 2 workers (realisations/s of wall time, and per
    core from the process CPU time).
@@ -19,9 +20,10 @@ on it with the GIL released), which other processes on a shared machine change f
 wall time; the ensemble by wall and process CPU time. Printed: min / median / max, ns per step
 per realisation, the ratios of medians, and the fraction of the compute bound the batched kernel
 reaches (flops of one step per realisation, counted below from the kernel's code, against 2 cores
-x 16 double flops per cycle (AVX2 FMA) at the clock /proc/cpuinfo gives).
+x 16 double flops per cycle (AVX2 FMA; 32 with AVX-512) at the clock ``--ghz`` gives, by
+default /proc/cpuinfo's, which is the nominal clock: a core may run faster, so measure it).
 
-Run: ``python benches/bench_batch.py [--repeats 7] [--n 1000] [--ensemble-every 3]``.
+Run: ``python benches/bench_batch.py [--repeats 7] [--n 1000] [--ensemble-every 3] [--ghz G]``.
 """
 
 from __future__ import annotations
@@ -41,7 +43,7 @@ from wheelrail.simulation import SETTLE, _kernel_args
 DT = 2e-6
 DURATION = 0.11
 STEPS = round(DURATION / DT)
-LANES = 4
+LANES = _core.BATCH
 
 # Flops of one RK4 step of one realisation of the paper case in the batched kernel (src/batch.rs,
 # src/track/modal/lanes.rs), each lane's arithmetic being the scalar kernel's:
@@ -72,6 +74,19 @@ def clock_ghz():
     return None
 
 
+def has_avx512():
+    """Whether the CPU reports AVX-512F and AVX-512DQ (the batched kernel's AVX-512 path)."""
+    try:
+        with open("/proc/cpuinfo") as f:
+            for line in f:
+                if line.startswith("flags"):
+                    flags = line.split()
+                    return "avx512f" in flags and "avx512dq" in flags
+    except OSError:
+        pass
+    return False
+
+
 def process_cpu():
     r = resource.getrusage(resource.RUSAGE_SELF)
     return r.ru_utime + r.ru_stime
@@ -91,7 +106,9 @@ def main():
     parser.add_argument("--repeats", type=int, default=7)
     parser.add_argument("--n", type=int, default=1000, help="ensemble realisations")
     parser.add_argument("--ensemble-every", type=int, default=3, help="0: no ensemble")
+    parser.add_argument("--ghz", type=float, default=None, help="core clock for the flop rate")
     args = parser.parse_args()
+    avx512 = has_avx512()
 
     cores = len(os.sched_getaffinity(0))
     print(f"paper case: {STEPS} steps at dt = {DT:g} s; cores available: {cores}")
@@ -106,7 +123,7 @@ def main():
     batch_stats = _core.batch_statistics(rows, DT, model=model, settle=settle, check_step=False)
     assert batch_stats[0] == scalar_stats["statistics"], "batch and scalar statistics differ"
 
-    simulate_ms, scalar_ms, batch_ms, ens_wall, ens_cpu = [], [], [], [], []
+    simulate_ms, scalar_ms, batch_ms, avx2_ms, ens_wall, ens_cpu = [], [], [], [], [], []
     for rep in range(args.repeats):
         t = time.thread_time()
         wheelrail.simulate(r, DT)
@@ -117,6 +134,12 @@ def main():
         t = time.thread_time()
         _core.batch_statistics(rows, DT, model=model, settle=settle, check_step=False)
         batch_ms.append(1e3 * (time.thread_time() - t) / LANES)
+        if avx512:
+            t = time.thread_time()
+            _core.batch_statistics(
+                rows, DT, model=model, settle=settle, check_step=False, avx512=False
+            )
+            avx2_ms.append(1e3 * (time.thread_time() - t) / LANES)
         if args.ensemble_every and rep % args.ensemble_every == 0:
             t, c = time.perf_counter(), process_cpu()
             res = wheelrail.ensemble(
@@ -131,15 +154,25 @@ def main():
     print("CPU time of the calling thread, per realisation:")
     m_sim = line("simulate() (scalar, all series, dt check)", simulate_ms, "ms")
     m_sca = line("scalar kernel, statistics only", scalar_ms, "ms")
-    m_bat = line(f"batched kernel ({LANES} lanes), statistics only", batch_ms, "ms")
+    path = "AVX-512" if avx512 else "AVX2"
+    m_bat = line(f"batched kernel ({LANES} lanes, {path}), statistics only", batch_ms, "ms")
+    if avx2_ms:
+        m_avx2 = line(f"batched kernel ({LANES} lanes, AVX2 path)", avx2_ms, "ms")
     print("ns per step per realisation:")
     line("simulate()", np.array(simulate_ms) * ns, "ns", "7.1f")
     line("scalar kernel, statistics only", np.array(scalar_ms) * ns, "ns", "7.1f")
-    line("batched kernel", np.array(batch_ms) * ns, "ns", "7.1f")
+    line(f"batched kernel ({path})", np.array(batch_ms) * ns, "ns", "7.1f")
+    if avx2_ms:
+        line("batched kernel (AVX2 path)", np.array(avx2_ms) * ns, "ns", "7.1f")
     print(
         f"ratios of medians: simulate() / batched {m_sim / m_bat:.2f}x (target >= 2), "
         f"scalar kernel / batched {m_sca / m_bat:.2f}x"
     )
+    if avx2_ms:
+        print(
+            f"  AVX2 path: simulate() / batched {m_sim / m_avx2:.2f}x, scalar kernel / "
+            f"batched {m_sca / m_avx2:.2f}x"
+        )
     if ens_wall:
         wall, cpu = np.array(ens_wall), np.array(ens_cpu)
         print(f"ensemble of {args.n} realisations, Hann bands, 2 workers:")
@@ -151,17 +184,18 @@ def main():
             f"{1e3 / per_core:.2f} ms per realisation, {1e3 / per_core / m_sim:.2f} of a "
             f"simulate(); cores obtained {np.median(cpu / wall):.2f} of 2"
         )
-    ghz = clock_ghz()
+    ghz = args.ghz or clock_ghz()
     print(
         f"flops per step per realisation: {FLOPS} (pass {PASS} over {MODES} modes, "
         f"stages {STAGES}, rest {REST})"
     )
     if ghz:
         rate = FLOPS / (np.median(batch_ms) * ns)  # Gflop/s on one core
-        peak = 16 * ghz  # one core, AVX2 FMA: 2 x 4-wide FMA per cycle
+        # One core: 2 FMA units x 4 lanes (AVX2) or 8 lanes (AVX-512) x 2 flops per cycle.
+        peak = (32 if avx512 else 16) * ghz
         print(
             f"batched kernel: {rate:.2f} Gflop/s per core = {rate / peak:.1%} of the "
-            f"{peak:.1f} Gflop/s AVX2-FMA peak at {ghz:.2f} GHz ({2 * peak:.1f} on 2 cores; the "
+            f"{peak:.1f} Gflop/s {path}-FMA peak at {ghz:.2f} GHz ({2 * peak:.1f} on 2 cores; the "
             f"kernel fuses no multiply-add, so its own bound is half the peak)"
         )
     print("load average after:  {:.2f} {:.2f} {:.2f}".format(*os.getloadavg()))

@@ -32,12 +32,13 @@
 use crate::error::{positive, Error, Result};
 use crate::integrate::{validate_input, Observer, RunOptions, Workspace};
 use crate::model::{Dynamics, Model, Sample, VM, VXW, VYW, XW, YM, YW};
-use crate::simd::F4;
+use crate::simd::{Pair, Vector};
 use crate::statistics::{Statistics, Summary, Windowed};
+pub use crate::track::BATCH;
 use crate::track::{LaneForces, LaneOutputs, ModalStep, PASS_PIECES};
 
-/// Realisations per batch: the lanes of [`F4`].
-pub const BATCH: usize = 4;
+/// Every lane of a batch: bits 0..[`BATCH`].
+const ALL_LANES: u32 = (1 << BATCH) - 1;
 
 /// One sample of each realisation of a batch: the fields of [`Sample`], lane by lane.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
@@ -200,7 +201,7 @@ type Mech<S> = [S; 6];
 
 /// A mask vector with lane l set where bit l of `bits` is.
 #[inline(always)]
-fn lane_mask<S: F4>(bits: u32) -> S {
+fn lane_mask<S: Vector<BATCH>>(bits: u32) -> S {
     let mut m = [0.0; BATCH];
     for (l, v) in m.iter_mut().enumerate() {
         if bits & (1 << l) != 0 {
@@ -212,7 +213,7 @@ fn lane_mask<S: F4>(bits: u32) -> S {
 
 /// x + h k (one RK4 stage argument), as `integrate::stage_arg`.
 #[inline(always)]
-fn lane_arg<S: F4>(x: &Mech<S>, h: S, k: &Mech<S>) -> Mech<S> {
+fn lane_arg<S: Vector<BATCH>>(x: &Mech<S>, h: S, k: &Mech<S>) -> Mech<S> {
     // (Loops, not closures: see `ModalStep::advance_lanes`.)
     let mut z = *x;
     for j in 0..6 {
@@ -364,15 +365,18 @@ impl Model {
     ) {
         #[cfg(target_arch = "x86_64")]
         {
-            if !opts.portable_simd
-                && std::arch::is_x86_feature_detected!("avx2")
-                && std::arch::is_x86_feature_detected!("fma")
-            {
+            use std::arch::is_x86_feature_detected as has;
+            if !opts.portable_simd && has!("avx2") && has!("fma") {
+                if opts.avx512 && has!("avx512f") && has!("avx512dq") {
+                    // SAFETY: the CPU supports AVX-512F, AVX-512DQ, AVX2 and FMA, checked just
+                    // above.
+                    return unsafe { self.run_lanes_avx512(step, dt, opts, ws, obs, live, errors) };
+                }
                 // SAFETY: the CPU supports AVX2 and FMA, checked just above.
                 return unsafe { self.run_lanes_avx2(step, dt, opts, ws, obs, live, errors) };
             }
         }
-        self.run_lanes::<wide::f64x4, O>(step, dt, opts, ws, obs, live, errors)
+        self.run_lanes::<Pair<wide::f64x4>, O>(step, dt, opts, ws, obs, live, errors)
     }
 
     #[cfg(target_arch = "x86_64")]
@@ -388,13 +392,29 @@ impl Model {
         live: u32,
         errors: &mut [Option<Error>; BATCH],
     ) {
-        self.run_lanes::<crate::simd::Avx, O>(step, dt, opts, ws, obs, live, errors)
+        self.run_lanes::<Pair<crate::simd::Avx>, O>(step, dt, opts, ws, obs, live, errors)
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx512f,avx512dq,avx2,fma")]
+    #[allow(clippy::too_many_arguments)]
+    fn run_lanes_avx512<O: BatchObserver>(
+        &self,
+        step: &ModalStep,
+        dt: f64,
+        opts: &RunOptions,
+        ws: &mut BatchWorkspace,
+        obs: &mut O,
+        live: u32,
+        errors: &mut [Option<Error>; BATCH],
+    ) {
+        self.run_lanes::<crate::simd::Avx512, O>(step, dt, opts, ws, obs, live, errors)
     }
 
     /// The contact forces of one stage in every lane ([`Model::sample`]): eq. (7), (11), (13)
     /// from the approach d = x_w - x_r - r, zero where d <= 0 (loss of contact), and eq. (8a-b).
     #[inline(always)]
-    fn lane_contact<S: F4>(&self, xr: S, yr: S, m: &Mech<S>, r: S) -> LaneContact<S> {
+    fn lane_contact<S: Vector<BATCH>>(&self, xr: S, yr: S, m: &Mech<S>, r: S) -> LaneContact<S> {
         let zero = S::splat(0.0);
         let d = m[XW] - xr - r;
         let contact = d.gt(zero);
@@ -414,7 +434,7 @@ impl Model {
 
     /// d/dt of the wheel and small-mass states ([`Model::mech_derivative`]): eq. (5), (6), (8d).
     #[inline(always)]
-    fn lane_derivative<S: F4>(&self, m: &Mech<S>, s: &LaneContact<S>) -> Mech<S> {
+    fn lane_derivative<S: Vector<BATCH>>(&self, m: &Mech<S>, s: &LaneContact<S>) -> Mech<S> {
         [
             m[VXW],
             (S::splat(self.load) - s.fv) * S::splat(self.inv_mwx), // eq. (5)
@@ -431,7 +451,7 @@ impl Model {
     /// the small-mass mode near the RK4 limit (the guard's own cheap test); the guard itself then
     /// decides, lane by lane.
     #[inline(always)]
-    fn lane_suspects<S: F4>(
+    fn lane_suspects<S: Vector<BATCH>>(
         &self,
         s: &LaneContact<S>,
         m: &Mech<S>,
@@ -449,7 +469,7 @@ impl Model {
                 .or(s.fl.abs().gt(limit))
                 .or(s.flw.abs().gt(limit))
                 .bits();
-        let mut suspects = (!finite & 0xF) | runaway;
+        let mut suspects = (!finite & ALL_LANES) | runaway;
         if self.lateral {
             let (dt, one, inv_m) = (S::splat(dt), S::splat(1.0), S::splat(self.inv_m));
             suspects |= (s.c * dt * inv_m)
@@ -488,7 +508,7 @@ impl Model {
 
     /// The lanes' [`Samples`] of one stage.
     #[inline(always)]
-    fn lane_samples<S: F4>(
+    fn lane_samples<S: Vector<BATCH>>(
         s: &LaneContact<S>,
         m: &Mech<S>,
         xr: S,
@@ -519,7 +539,7 @@ impl Model {
     /// every scalar a vector of lanes. `live`: the lanes to run; `errors`: each lane's failure.
     #[inline(always)]
     #[allow(clippy::too_many_arguments)]
-    fn run_lanes<S: F4, O: BatchObserver>(
+    fn run_lanes<S: Vector<BATCH>, O: BatchObserver>(
         &self,
         step: &ModalStep,
         dt: f64,

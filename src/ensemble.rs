@@ -702,26 +702,24 @@ impl Ensemble {
     pub fn workspace(&self) -> Result<EnsembleWorkspace> {
         let window = self.cfg.samples - self.cfg.settle;
         let what = "the statistics window";
-        let series = |n: usize, what: &str| -> Result<[Vec<f64>; 4]> {
-            Ok([
-                try_filled(n, 0.0, what)?,
-                try_filled(n, 0.0, what)?,
-                try_filled(n, 0.0, what)?,
-                try_filled(n, 0.0, what)?,
-            ])
-        };
+        // N zeroed series of n samples each.
+        fn series<const N: usize>(n: usize, what: &str) -> Result<[Vec<f64>; N]> {
+            let v = (0..N)
+                .map(|_| try_filled(n, 0.0, what))
+                .collect::<Result<Vec<_>>>()?;
+            Ok(v.try_into().expect("N series"))
+        }
+        let mut windows = Vec::with_capacity(BATCH);
+        for _ in 0..BATCH {
+            windows.push(series::<4>(window, what)?);
+        }
         Ok(EnsembleWorkspace {
             run: Workspace::new(&self.model),
             batch: BatchWorkspace::new(&self.model),
             synth: self.synth.try_clone()?,
             bands: self.bands.try_clone()?,
-            roughness: series(self.cfg.samples, "the roughness series")?,
-            window: [
-                series(window, what)?,
-                series(window, what)?,
-                series(window, what)?,
-                series(window, what)?,
-            ],
+            roughness: series::<BATCH>(self.cfg.samples, "the roughness series")?,
+            window: windows.try_into().expect("BATCH windows"),
         })
     }
 
@@ -799,8 +797,9 @@ impl Ensemble {
                     keep: &cfg.keep,
                     kept: ks.next().map_or(&mut [][..], |k| k.as_mut_slice()),
                 };
-                let [w0, w1, w2, w3] = &mut *window;
-                let mut recs = [recorder(w0), recorder(w1), recorder(w2), recorder(w3)];
+                let mut ws = window.iter_mut();
+                let mut recs: [Recorder; BATCH] =
+                    std::array::from_fn(|_| recorder(ws.next().expect("BATCH windows")));
                 let res = self
                     .model
                     .run_batch(&rough, cfg.dt, &cfg.run, batch, &mut recs);

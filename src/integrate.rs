@@ -604,6 +604,9 @@ pub struct RunOptions {
     /// Use the portable SIMD code even where AVX2 is available (default false). Both paths give
     /// bit-identical results; this switch exists to test that.
     pub portable_simd: bool,
+    /// Let the batched kernel (`crate::batch`) use AVX-512 where the CPU has it (default true;
+    /// false: AVX2). Every path gives the same bits; this switch exists to test that.
+    pub avx512: bool,
 }
 
 impl Default for RunOptions {
@@ -612,6 +615,7 @@ impl Default for RunOptions {
             check_step: true,
             runaway_factor: 1e3,
             portable_simd: false,
+            avx512: true,
         }
     }
 }

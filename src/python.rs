@@ -608,11 +608,12 @@ fn statistics<'py>(
 }
 
 /// The statistics of each row of `roughness` (rows, n) over the samples `i >= settle`, the rows
-/// run four at a time in the batched kernel (`Model::summaries`; each row's statistics are
+/// run `BATCH` at a time in the batched kernel (`Model::summaries`; each row's statistics are
 /// those of `simulate` on it): a list with a statistics dict per row, or the row's error
-/// converted as `ensemble` converts a realisation's. Used by benches/bench_batch.py.
+/// converted as `ensemble` converts a realisation's. `avx512=False` runs the AVX2 path on a CPU
+/// with AVX-512 (the same bits). Used by benches/bench_batch.py.
 #[pyfunction]
-#[pyo3(signature = (roughness, dt, *, model, settle = 0, check_step = true))]
+#[pyo3(signature = (roughness, dt, *, model, settle = 0, check_step = true, avx512 = true))]
 fn batch_statistics<'py>(
     py: Python<'py>,
     roughness: PyReadonlyArray2<'py, f64>,
@@ -620,6 +621,7 @@ fn batch_statistics<'py>(
     model: &Bound<'py, PyDict>,
     settle: usize,
     check_step: bool,
+    avx512: bool,
 ) -> PyResult<Bound<'py, PyList>> {
     let params = Params::from_dict(model)?;
     let r = roughness
@@ -631,6 +633,7 @@ fn batch_statistics<'py>(
     }
     let opts = RunOptions {
         check_step,
+        avx512,
         ..RunOptions::default()
     };
     let out = py
@@ -911,5 +914,6 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(_table2, m)?)?;
     m.add_function(wrap_pyfunction!(statistics, m)?)?;
     m.add_function(wrap_pyfunction!(batch_statistics, m)?)?;
+    m.add("BATCH", crate::batch::BATCH)?;
     Ok(())
 }

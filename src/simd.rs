@@ -1,6 +1,7 @@
-//! Four-lane f64 vectors for the modal track loops and the batched kernel (`crate::batch`).
+//! f64 vectors for the modal track loops (four lanes: the modes of a chunk) and the batched kernel
+//! (`crate::batch`, eight lanes: the realisations of a batch, [`Pair`] and [`Avx512`]).
 //!
-//! Two implementations of one small trait: [`wide::f64x4`] (portable: SSE2 on x86_64, NEON on
+//! Four lanes have two implementations of [`Vector`]`<4>` and [`F4`]: [`wide::f64x4`] (portable: SSE2 on x86_64, NEON on
 //! aarch64, scalar elsewhere) and [`Avx`] (x86_64 AVX2 with FMA, used only after runtime
 //! detection). Both round every lane exactly as scalar IEEE arithmetic would, so results do not
 //! depend on which implementation ran: `+`, `-` and `*` are single IEEE operations (never
@@ -11,7 +12,7 @@
 //! gives the bits of the scalar code that performs the same operations.
 //!
 //! A mask is a vector whose lanes are all ones (true) or all zeros (false), as the AVX compare
-//! instructions produce; [`F4::bits`] packs its lanes' signs into bits 0..4.
+//! instructions produce; [`Vector::bits`] packs its lanes' signs into bits 0..N.
 //!
 //! Safety invariant: an [`Avx`] method runs AVX2 and FMA instructions, so it may only be called
 //! where the CPU has both. The module is crate-private (`pub(crate)` in `lib.rs`), so no code
@@ -24,20 +25,21 @@
 
 use std::ops::{Add, AddAssign, Mul, Sub};
 
-/// A vector of four f64 lanes.
-pub trait F4:
+mod eight;
+#[cfg(target_arch = "x86_64")]
+pub use eight::Avx512;
+pub use eight::Pair;
+
+/// A vector of `N` f64 lanes: every operation is the scalar IEEE operation lane by lane.
+pub trait Vector<const N: usize>:
     Copy + Add<Output = Self> + Sub<Output = Self> + Mul<Output = Self> + AddAssign
 {
     /// All lanes `x`.
     fn splat(x: f64) -> Self;
-    /// Load four values.
-    fn load(x: &[f64; 4]) -> Self;
-    /// Store four values.
-    fn store(self, x: &mut [f64; 4]);
-    /// (l0 + l1) + (l2 + l3).
-    fn hsum(self) -> f64;
-    /// self * a + b with a single rounding per lane (IEEE fusedMultiplyAdd).
-    fn mul_add(self, a: Self, b: Self) -> Self;
+    /// Load `N` values.
+    fn load(x: &[f64; N]) -> Self;
+    /// Store `N` values.
+    fn store(self, x: &mut [f64; N]);
     /// The mask of `self > o`, lane-wise (false where either is NaN, as the scalar `>`).
     fn gt(self, o: Self) -> Self;
     /// The mask of `self < o`, lane-wise (false where either is NaN).
@@ -52,13 +54,21 @@ pub trait F4:
     fn sqrt(self) -> Self;
     /// Bit l set where lane l of the mask `self` is set (its sign bit).
     fn bits(self) -> u32;
-    /// The four values.
+    /// The `N` values.
     #[inline(always)]
-    fn to_array(self) -> [f64; 4] {
-        let mut a = [0.0; 4];
+    fn to_array(self) -> [f64; N] {
+        let mut a = [0.0; N];
         self.store(&mut a);
         a
     }
+}
+
+/// A vector of four f64 lanes (the modal track's chunks of four modes).
+pub trait F4: Vector<4> {
+    /// (l0 + l1) + (l2 + l3).
+    fn hsum(self) -> f64;
+    /// self * a + b with a single rounding per lane (IEEE fusedMultiplyAdd).
+    fn mul_add(self, a: Self, b: Self) -> Self;
     /// The four horizontal sums [a.hsum(), b.hsum(), c.hsum(), d.hsum()], same rounding.
     #[inline(always)]
     fn hsum4(a: Self, b: Self, c: Self, d: Self) -> Self {
@@ -67,18 +77,6 @@ pub trait F4:
 }
 
 impl F4 for wide::f64x4 {
-    #[inline(always)]
-    fn splat(x: f64) -> Self {
-        wide::f64x4::splat(x)
-    }
-    #[inline(always)]
-    fn load(x: &[f64; 4]) -> Self {
-        wide::f64x4::from(*x)
-    }
-    #[inline(always)]
-    fn store(self, x: &mut [f64; 4]) {
-        *x = self.to_array();
-    }
     #[inline(always)]
     fn hsum(self) -> f64 {
         let a = self.to_array();
@@ -92,6 +90,21 @@ impl F4 for wide::f64x4 {
         wide::f64x4::from(std::array::from_fn::<f64, 4, _>(|i| {
             x[i].mul_add(a[i], b[i])
         }))
+    }
+}
+
+impl Vector<4> for wide::f64x4 {
+    #[inline(always)]
+    fn splat(x: f64) -> Self {
+        wide::f64x4::splat(x)
+    }
+    #[inline(always)]
+    fn load(x: &[f64; 4]) -> Self {
+        wide::f64x4::from(*x)
+    }
+    #[inline(always)]
+    fn store(self, x: &mut [f64; 4]) {
+        *x = wide::f64x4::to_array(self);
     }
     // The portable comparisons and blends go lane by lane through arrays: what they compute is
     // then plainly the scalar operation (only the AVX2 path is meant to be fast).
@@ -158,7 +171,7 @@ pub struct Avx(std::arch::x86_64::__m256d);
 
 #[cfg(target_arch = "x86_64")]
 mod avx {
-    use super::{Avx, F4};
+    use super::{Avx, Vector, F4};
     use std::arch::x86_64::*;
     use std::ops::{Add, AddAssign, Mul, Sub};
 
@@ -193,6 +206,30 @@ mod avx {
     }
     impl F4 for Avx {
         #[inline(always)]
+        fn hsum(self) -> f64 {
+            let mut a = [0.0; 4];
+            self.store(&mut a);
+            (a[0] + a[1]) + (a[2] + a[3])
+        }
+        #[inline(always)]
+        fn mul_add(self, a: Avx, b: Avx) -> Avx {
+            unsafe { Avx(_mm256_fmadd_pd(self.0, a.0, b.0)) }
+        }
+        #[inline(always)]
+        fn hsum4(a: Avx, b: Avx, c: Avx, d: Avx) -> Avx {
+            // [a0+a1, b0+b1, a2+a3, b2+b3] and [c0+c1, d0+d1, c2+c3, d2+d3]; the low and high
+            // halves then add pairwise: the (l0 + l1) + (l2 + l3) of `hsum` for each argument.
+            unsafe {
+                let ab = _mm256_hadd_pd(a.0, b.0);
+                let cd = _mm256_hadd_pd(c.0, d.0);
+                let lo = _mm256_permute2f128_pd(ab, cd, 0x20);
+                let hi = _mm256_permute2f128_pd(ab, cd, 0x31);
+                Avx(_mm256_add_pd(lo, hi))
+            }
+        }
+    }
+    impl Vector<4> for Avx {
+        #[inline(always)]
         fn splat(x: f64) -> Avx {
             unsafe { Avx(_mm256_set1_pd(x)) }
         }
@@ -203,16 +240,6 @@ mod avx {
         #[inline(always)]
         fn store(self, x: &mut [f64; 4]) {
             unsafe { _mm256_storeu_pd(x.as_mut_ptr(), self.0) }
-        }
-        #[inline(always)]
-        fn hsum(self) -> f64 {
-            let mut a = [0.0; 4];
-            self.store(&mut a);
-            (a[0] + a[1]) + (a[2] + a[3])
-        }
-        #[inline(always)]
-        fn mul_add(self, a: Avx, b: Avx) -> Avx {
-            unsafe { Avx(_mm256_fmadd_pd(self.0, a.0, b.0)) }
         }
         #[inline(always)]
         fn gt(self, o: Avx) -> Avx {
@@ -243,18 +270,6 @@ mod avx {
         #[inline(always)]
         fn bits(self) -> u32 {
             unsafe { _mm256_movemask_pd(self.0) as u32 }
-        }
-        #[inline(always)]
-        fn hsum4(a: Avx, b: Avx, c: Avx, d: Avx) -> Avx {
-            // [a0+a1, b0+b1, a2+a3, b2+b3] and [c0+c1, d0+d1, c2+c3, d2+d3]; the low and high
-            // halves then add pairwise: the (l0 + l1) + (l2 + l3) of `hsum` for each argument.
-            unsafe {
-                let ab = _mm256_hadd_pd(a.0, b.0);
-                let cd = _mm256_hadd_pd(c.0, d.0);
-                let lo = _mm256_permute2f128_pd(ab, cd, 0x20);
-                let hi = _mm256_permute2f128_pd(ab, cd, 0x31);
-                Avx(_mm256_add_pd(lo, hi))
-            }
         }
     }
 }

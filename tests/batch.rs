@@ -1,4 +1,4 @@
-//! The batched kernel (`Model::run_batch`, four realisations in SIMD lanes) against the scalar
+//! The batched kernel (`Model::run_batch`, [`BATCH`] realisations in SIMD lanes) against the scalar
 //! kernel (`Model::run`), which is the independent reference here: each lane must reproduce, bit
 //! for bit, every output series, the statistics, the final state and the errors of its own scalar
 //! run, whatever the other lanes do (lose contact or not, diverge, pad a short batch).
@@ -171,9 +171,11 @@ fn contact_lost(m: &Model, r: &[f64]) -> bool {
 #[test]
 fn lanes_reproduce_the_scalar_kernel_on_the_paper_cases() {
     // The paper's four cases (offset 10 and 30 mm, load 50 and 100 kN), vertical + lateral and
-    // vertical only; in each batch two lanes stay in contact and two lose it (checked below, so
-    // the masked contact law is exercised lane by lane).
-    let amps = [2e-6, 150e-6, 8e-6, 300e-6];
+    // vertical only; in each batch some lanes stay in contact and some lose it, in each half of
+    // the eight lanes (checked below, so the masked contact law is exercised lane by lane, and
+    // in both registers of the AVX2 pair).
+    let amps = [2e-6, 150e-6, 8e-6, 300e-6, 200e-6, 1e-6, 100e-6, 5e-6];
+    assert_eq!(amps.len(), BATCH);
     let lanes: Vec<Vec<f64>> = amps
         .iter()
         .enumerate()
@@ -190,17 +192,22 @@ fn lanes_reproduce_the_scalar_kernel_on_the_paper_cases() {
                 };
                 let m = model(Realisation::Modal, Wheel::default(), op);
                 let lost: Vec<bool> = lanes.iter().map(|r| contact_lost(&m, r)).collect();
-                assert!(
-                    lost.iter().any(|x| *x) && lost.iter().any(|x| !*x),
-                    "loss of contact in some lanes only: {lost:?} (offset {offset}, load {load})"
-                );
-                for portable_simd in [false, true] {
+                for half in lost.chunks(4) {
+                    assert!(
+                        half.iter().any(|x| *x) && half.iter().any(|x| !*x),
+                        "loss of contact in some lanes only: {lost:?} (offset {offset}, load {load})"
+                    );
+                }
+                // Every back end: portable, AVX2, and AVX-512 where the CPU has it (else AVX2
+                // again).
+                for (portable_simd, avx512) in [(true, false), (false, false), (false, true)] {
                     let opts = RunOptions {
                         portable_simd,
+                        avx512,
                         ..RunOptions::default()
                     };
                     let what = format!(
-                        "lateral {lateral}, offset {offset}, load {load}, portable {portable_simd}"
+                        "lateral {lateral}, offset {offset}, load {load}, portable {portable_simd}, avx512 {avx512}"
                     );
                     let ok = check_batch(&what, &m, &lanes, &opts);
                     assert!(ok.iter().all(|x| *x), "{what}: {ok:?}");
@@ -228,11 +235,23 @@ fn a_diverging_lane_fails_alone() {
     let lanes = vec![
         roughness(80e-6, 4),
         roughness(2e-6, 5),
-        bad,
+        bad.clone(),
         roughness(100e-6, 6),
     ];
     let ok = check_batch("runaway and invalid", &m, &lanes, &opts);
     assert_eq!(ok, [false, true, false, false]);
+    // The same in the upper half of the eight lanes (the second register of the AVX2 pair).
+    let lanes = vec![
+        roughness(1e-6, 0),
+        roughness(3e-6, 2),
+        roughness(1e-6, 7),
+        roughness(80e-6, 4),
+        roughness(2e-6, 5),
+        bad,
+        roughness(100e-6, 6),
+    ];
+    let ok = check_batch("runaway and invalid, upper lanes", &m, &lanes, &opts);
+    assert_eq!(ok, [true, true, true, false, true, false, false]);
 }
 
 #[test]
@@ -308,9 +327,10 @@ fn bad_batches_are_refused_by_name() {
             .unwrap_err()
             .to_string()
     };
-    assert!(err(&[], DT, &mut ws, &mut obs).starts_with("roughness: a batch holds 1 to 4"));
-    let five: Vec<&[f64]> = vec![&r; 5];
-    assert!(err(&five, DT, &mut ws, &mut obs).starts_with("roughness: a batch holds"));
+    let holds = format!("roughness: a batch holds 1 to {BATCH} realisations");
+    assert!(err(&[], DT, &mut ws, &mut obs).starts_with(&holds));
+    let too_many: Vec<&[f64]> = vec![&r; BATCH + 1];
+    assert!(err(&too_many, DT, &mut ws, &mut obs).starts_with(&holds));
     assert!(err(&[&r, &short], DT, &mut ws, &mut obs).starts_with("roughness: the realisations"));
     assert!(err(&[&r], -1.0, &mut ws, &mut obs).starts_with("dt:"));
     let other = model(

@@ -6,6 +6,7 @@ import numpy as np
 import numpy.typing as npt
 
 __all__ = [
+    "BATCH",
     "InputError",
     "SimulationError",
     "__version__",
@@ -19,6 +20,8 @@ __all__ = [
     "statistics",
 ]
 __version__: str
+# Realisations the batched kernel steps at once on one thread (src/batch.rs).
+BATCH: int
 
 class InputError(ValueError):
     parameter: str | None
@@ -72,7 +75,7 @@ def statistics(
     settle: int,
 ) -> dict[str, Any]: ...
 
-# batch_statistics() runs the rows of a (rows, n) roughness four at a time in the batched
+# batch_statistics() runs the rows of a (rows, n) roughness BATCH at a time in the batched
 # kernel: one statistics dict (as simulate's) per row, or the row's exception object.
 def batch_statistics(
     roughness: npt.NDArray[np.float64],
@@ -81,6 +84,7 @@ def batch_statistics(
     model: dict[str, Any],
     settle: int = 0,
     check_step: bool = True,
+    avx512: bool = True,
 ) -> list[dict[str, Any] | Exception]: ...
 def stability_limit(
     *,

@@ -85,9 +85,9 @@ KEEPABLE = tuple(name for name in SimulationResult.SERIES if name != "time")
 #: realisations per chunk (bounds the phase and result buffers of one chunk).
 _CHUNKS = 20
 _MAX_CHUNK = 256
-#: Realisations the kernel steps at once on one thread (src/batch.rs: four SIMD lanes); a default
+#: Realisations the kernel steps at once on one thread (src/batch.rs: eight SIMD lanes); a default
 #: chunk is a multiple of this times the workers, so that no thread ends a chunk on a short batch.
-_BATCH = 4
+_BATCH = _core.BATCH
 
 
 def realisation_seed(seed: int, i: int) -> np.random.SeedSequence:
@@ -699,8 +699,8 @@ def ensemble(
         identical to an in-process run.
     chunk : int, optional
         Realisations per chunk (a task, and a progress step). Default: ``ceil(n / 20)`` rounded
-        up to a multiple of ``4 * workers`` (each worker steps four realisations at once), at
-        most 256 (or ``4 * workers``).
+        up to a multiple of ``8 * workers`` (each worker steps eight realisations at once), at
+        most 256 (or ``8 * workers``).
     progress : bool
         Print a progress bar on stderr, updated per finished chunk (default False: a library
         call is silent; ``wheelrail ensemble`` shows it).

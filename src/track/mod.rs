@@ -23,6 +23,7 @@ mod free_decay_tests;
 mod modal;
 
 pub(crate) use companion::{CompanionTrack, FusedStages};
+pub use modal::BATCH;
 pub(crate) use modal::{
     start_sums, ClosedFormRk4, LaneForces, LaneOutputs, ModalStep, ModalTrack, StageForces,
     PASS_PIECES,

@@ -4,6 +4,7 @@
 use num_complex::Complex64;
 
 mod lanes;
+pub use lanes::BATCH;
 pub(crate) use lanes::{LaneForces, LaneOutputs, PASS_PIECES};
 
 use crate::error::Result;

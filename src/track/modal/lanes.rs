@@ -6,7 +6,7 @@
 //! value a vector of the [`LANES`] realisations. Each function below performs, lane by lane, the
 //! operations of its scalar counterpart in the same order: a coefficient that the scalar pass
 //! loads as a vector over four modes is here broadcast for one mode, and the pass's accumulators
-//! are kept per mode lane ([`LaneSums`]) and reduced as `F4::hsum4` reduces them,
+//! are kept per mode lane ([`LaneSums`]) and reduced as `simd::F4::hsum4` reduces them,
 //! `(l0 + l1) + (l2 + l3)`. So each realisation gets the bits of its own scalar run (the chunks'
 //! padding lanes aside, which the batch skips: see [`LanePass`]).
 
@@ -15,7 +15,11 @@
 #![allow(clippy::needless_range_loop)]
 
 use super::{ModalStep, StageOutputs, LANES};
-use crate::simd::F4;
+use crate::simd::Vector;
+
+/// Realisations per batch (`crate::batch`): the lanes of the batched kernel's vectors,
+/// [`Vector`]`<BATCH>`.
+pub const BATCH: usize = 8;
 
 /// [`StageOutputs`] per realisation (lane).
 #[derive(Clone, Copy)]
@@ -28,7 +32,7 @@ pub(crate) struct LaneOutputs<S> {
     pub(crate) theta: S,
 }
 
-impl<S: F4> LaneOutputs<S> {
+impl<S: Vector<BATCH>> LaneOutputs<S> {
     /// The same outputs in every lane.
     #[inline(always)]
     pub(crate) fn splat(o: &StageOutputs) -> Self {
@@ -66,7 +70,7 @@ pub(crate) struct LaneForces<S> {
     pub(crate) fl: [S; 4],
 }
 
-impl<S: F4> LaneForces<S> {
+impl<S: Vector<BATCH>> LaneForces<S> {
     /// f_v = `fv` and f_l = 0 at every stage and lane.
     #[inline(always)]
     pub(crate) fn constant(fv: f64) -> Self {
@@ -130,7 +134,7 @@ pub(crate) struct LanePass {
 impl ModalStep {
     /// [`ModalStep::inputs`] per lane.
     #[inline(always)]
-    pub(crate) fn lane_inputs<S: F4>(&self, f: &LaneForces<S>) -> [[S; 4]; 3] {
+    pub(crate) fn lane_inputs<S: Vector<BATCH>>(&self, f: &LaneForces<S>) -> [[S; 4]; 3] {
         let (delta, half_h) = (S::splat(self.delta), S::splat(self.half_h));
         let mut ft = f.fv;
         for k in 0..4 {
@@ -141,7 +145,7 @@ impl ModalStep {
 
     /// Zeroed accumulators for [`ModalStep::advance_lanes`].
     #[inline(always)]
-    pub(crate) fn lane_sums<S: F4>(&self) -> LaneSums<S> {
+    pub(crate) fn lane_sums<S: Vector<BATCH>>(&self) -> LaneSums<S> {
         [[[S::splat(0.0); LANES]; 4]; 3]
     }
 
@@ -206,9 +210,9 @@ impl ModalStep {
     /// stage inputs `e` ([`ModalStep::lane_inputs`]), each lane exactly as [`ModalStep::advance`]
     /// advances a scalar state, with the new state's force-free outputs in `sums`.
     #[inline(always)]
-    pub(crate) fn advance_lanes<S: F4>(
+    pub(crate) fn advance_lanes<S: Vector<BATCH>>(
         pass: &LanePass,
-        x: &mut [[f64; LANES]],
+        x: &mut [[f64; BATCH]],
         piece: usize,
         e: &[[S; 4]; 3],
         sums: &mut LaneSums<S>,
@@ -246,7 +250,7 @@ impl ModalStep {
 
     /// [`ModalStep::reduce`] per lane.
     #[inline(always)]
-    pub(crate) fn reduce_lanes<S: F4>(&self, sums: &LaneSums<S>) -> LaneOutputs<S> {
+    pub(crate) fn reduce_lanes<S: Vector<BATCH>>(&self, sums: &LaneSums<S>) -> LaneOutputs<S> {
         let (delta, half_h) = (S::splat(self.delta), S::splat(self.half_h));
         let zero = S::splat(0.0);
         let mut out = LaneOutputs {
@@ -268,7 +272,7 @@ impl ModalStep {
 
     /// [`ModalStep::next`] per lane.
     #[inline(always)]
-    pub(crate) fn next_lanes<S: F4>(
+    pub(crate) fn next_lanes<S: Vector<BATCH>>(
         &self,
         d: &LaneOutputs<S>,
         f: &LaneForces<S>,
@@ -293,7 +297,7 @@ impl ModalStep {
 
     /// [`ModalStep::stage_outputs`] per lane.
     #[inline(always)]
-    pub(crate) fn stage_outputs_lanes<S: F4>(
+    pub(crate) fn stage_outputs_lanes<S: Vector<BATCH>>(
         &self,
         k: usize,
         y: &LaneOutputs<S>,

@@ -293,15 +293,22 @@ impl Model {
                 return Ok(out);
             }
         };
-        // Interleave the roughness; padding and invalid lanes get zero roughness.
-        ws.rough.clear();
+        // Interleave the roughness; padding and invalid lanes get zero roughness. (Every lane of
+        // every sample is written: the buffer is kept from run to run, not cleared.)
         ws.rough.resize(n, [0.0; BATCH]);
         let mut live = 0;
-        for (l, (r, o)) in roughness.iter().zip(&out).enumerate() {
-            if o.is_ok() {
-                live |= 1 << l;
-                for (v, x) in ws.rough.iter_mut().zip(r.iter()) {
-                    v[l] = *x;
+        for l in 0..BATCH {
+            match (roughness.get(l), out.get(l)) {
+                (Some(r), Some(Ok(()))) => {
+                    live |= 1 << l;
+                    for (v, x) in ws.rough.iter_mut().zip(r.iter()) {
+                        v[l] = *x;
+                    }
+                }
+                _ => {
+                    for v in ws.rough.iter_mut() {
+                        v[l] = 0.0;
+                    }
                 }
             }
         }

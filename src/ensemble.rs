@@ -24,7 +24,7 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::{Arc, Mutex, PoisonError};
 
 use num_complex::Complex64;
-use rustfft::{Fft, FftPlanner};
+use rustfft::{Fft, FftPlanner, FftPlannerScalar};
 
 use crate::batch::{BatchWorkspace, BATCH};
 use crate::error::{positive, probe, try_filled, try_with_capacity, Error, Result};
@@ -333,6 +333,13 @@ impl BandAnalyser {
     /// is planned, and room for the plan's own tables is checked first
     /// ([`Error::OutOfMemory`] for a series too long for the memory).
     pub fn new(plan: BandPlan, window: Window) -> Result<BandAnalyser> {
+        Self::with_planner(plan, window, false)
+    }
+
+    /// [`BandAnalyser::new`] with rustfft's runtime-detected SIMD back end (AVX, SSE or NEON,
+    /// where the CPU has one), or with its scalar code (`scalar`; for the test that the two
+    /// agree).
+    fn with_planner(plan: BandPlan, window: Window, scalar: bool) -> Result<BandAnalyser> {
         let n = plan.size;
         let zero = Complex64::new(0.0, 0.0);
         let buffer = try_filled(n, zero, "the band analysis buffer")?;
@@ -350,7 +357,11 @@ impl BandAnalyser {
         // rustfft's tables for an awkward length (Bluestein) are a few times N complex values:
         // make sure the room exists before the planner allocates it infallibly.
         probe::<Complex64>(n.saturating_mul(4), "the band analysis FFT plan")?;
-        let fft = FftPlanner::<f64>::new().plan_fft_forward(n);
+        let fft = if scalar {
+            FftPlannerScalar::<f64>::new().plan_fft_forward(n)
+        } else {
+            FftPlanner::<f64>::new().plan_fft_forward(n)
+        };
         Ok(BandAnalyser {
             buffer,
             scratch: try_filled(fft.get_inplace_scratch_len(), zero, "the FFT scratch")?,
@@ -383,10 +394,11 @@ impl BandAnalyser {
     }
 
     /// Fill the buffer with `x + i y` (`y` None: zero), windowed as [`BandAnalyser::window`]
-    /// says: `w (x - mean x)` for Hann (the mean summed in order; third_octave's numpy mean sums
-    /// pairwise, a difference of ~1e-16 of the mean that the window leaks ~1e-16 of into the bands).
+    /// says: `w (x - mean x)` for Hann (the mean summed in eight interleaved partial sums;
+    /// third_octave's numpy mean sums pairwise, a difference of ~1e-16 of the mean that the
+    /// window leaks ~1e-16 of into the bands).
     fn fill(&mut self, x: &[f64], y: Option<&[f64]>) {
-        let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
+        let mean = |v: &[f64]| sum8(v) / v.len() as f64;
         match self.window {
             Window::Rectangular => match y {
                 None => {
@@ -516,6 +528,24 @@ impl BandAnalyser {
     }
 }
 
+/// The sum of `v` in eight interleaved partial sums, combined pairwise: a dependency chain of
+/// n/8 additions instead of n (the plain sum is latency bound), with rounding no worse.
+fn sum8(v: &[f64]) -> f64 {
+    let mut acc = [0.0; 8];
+    let chunks = v.chunks_exact(8);
+    let rest = chunks.remainder();
+    for c in chunks {
+        for j in 0..8 {
+            acc[j] += c[j];
+        }
+    }
+    let mut s = ((acc[0] + acc[1]) + (acc[2] + acc[3])) + ((acc[4] + acc[5]) + (acc[6] + acc[7]));
+    for r in rest {
+        s += r;
+    }
+    s
+}
+
 /// Band levels from the squared magnitudes `abs2(k)` of an unnormalised N-point DFT: the
 /// one-sided power `|X_k|^2 / scale` (`scale` = N^2, times mean(w^2) for a window), doubled
 /// except at DC and (even N) Nyquist, summed over each band's lines, in dB re `reference`.
@@ -531,15 +561,32 @@ fn band_sum(
     let doubled = 1..n.div_ceil(2);
     let ref2 = reference * reference;
     for (j, o) in out.iter_mut().enumerate() {
-        let mut p = 0.0;
-        for k in plan.first[j]..plan.first[j + 1] {
-            let mut line = abs2(k) / scale;
-            if doubled.contains(&k) {
-                line *= 2.0;
+        // The band's line powers in four interleaved partial sums (see `sum8`), each line
+        // doubled where the one-sided spectrum folds two, then normalised once.
+        let (lo, hi) = (plan.first[j], plan.first[j + 1]);
+        let mut acc = [0.0; 4];
+        let mut k = lo;
+        while k + 4 <= hi {
+            for (a, kk) in acc.iter_mut().zip(k..k + 4) {
+                let line = abs2(kk);
+                *a += if doubled.contains(&kk) {
+                    2.0 * line
+                } else {
+                    line
+                };
             }
-            p += line;
+            k += 4;
         }
-        *o = 10.0 * (p.max(0.0) / ref2).log10();
+        let mut p = (acc[0] + acc[1]) + (acc[2] + acc[3]);
+        for kk in k..hi {
+            let line = abs2(kk);
+            p += if doubled.contains(&kk) {
+                2.0 * line
+            } else {
+                line
+            };
+        }
+        *o = 10.0 * ((p / scale).max(0.0) / ref2).log10();
     }
 }
 
@@ -931,6 +978,45 @@ mod tests {
     use crate::contact::Contact;
     use crate::model::{Operating, Wheel};
     use crate::track::{Realisation, TrackModel};
+
+    #[test]
+    fn simd_and_scalar_ffts_give_the_same_band_levels() {
+        // The band analysis takes rustfft's SIMD back end where the CPU has one; its levels must
+        // be the scalar code's to rounding. A broadband record (every band well above the FFT's
+        // rounding of the total power, ~1e-16 of it), N = 50,000 as in the paper case:
+        // differences are ~eps log2(N) relative in power, 1e-13 dB; 1e-10 dB leaves room for
+        // the bands 40 dB below the largest.
+        let (n, dt) = (50_000usize, 2e-6);
+        let mut st = 7u64;
+        let mut noise = || {
+            st = st
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (st >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        let x: Vec<f64> = (0..n).map(|_| noise()).collect();
+        let y: Vec<f64> = (0..n).map(|_| 1e-3 * noise()).collect();
+        let edges: Vec<f64> = (0..=25)
+            .map(|b| 50.0 * 10f64.powf(b as f64 / 10.0))
+            .collect();
+        for window in [Window::Hann, Window::Rectangular] {
+            let plan = BandPlan::new(&edges, n, dt).unwrap();
+            let nb = plan.bands();
+            let mut simd = BandAnalyser::with_planner(plan.clone(), window, false).unwrap();
+            let mut scalar = BandAnalyser::with_planner(plan, window, true).unwrap();
+            let (mut a, mut b) = (vec![0.0; 2 * nb], vec![0.0; 2 * nb]);
+            let (ax, ay) = a.split_at_mut(nb);
+            simd.levels_pair(&x, &y, 1.0, 1.0, ax, ay).unwrap();
+            let (bx, by) = b.split_at_mut(nb);
+            scalar.levels_pair(&x, &y, 1.0, 1.0, bx, by).unwrap();
+            for (i, (p, q)) in a.iter().zip(&b).enumerate() {
+                assert!(
+                    p.is_finite() && (p - q).abs() < 1e-10,
+                    "{window:?} {i}: {p} vs {q}"
+                );
+            }
+        }
+    }
 
     #[test]
     fn band_plan_counts_lines_half_open() {

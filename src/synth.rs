@@ -7,15 +7,25 @@
 //! round-trip. The sums agree with scipy's to rounding (a different FFT): about 1e-15 of the
 //! amplitude sum.
 //!
-//! The FFT is `realfft`/`rustfft` built without its runtime-detected SIMD back ends (see
-//! `Cargo.toml`): the scalar code is the same on every x86-64 or ARM machine that runs this
-//! binary, so a realisation synthesised on a cluster node is bit-identical to one made locally.
+//! The FFT is rustfft's scalar planner (`FftPlannerScalar`), never its runtime-detected SIMD
+//! back ends (which the band analysis uses): the scalar code is the same on every x86-64 or ARM
+//! machine that runs this binary, so a realisation synthesised on a cluster node is bit-identical
+//! to one made locally, whatever the node's vector extensions.
+//!
+//! For even n the n-point real inverse is one n/2-point complex inverse FFT (the even/odd split):
+//! with w = e^(2 pi i / n), M = n/2 and X_(k+M) = conj X_(M-k) (a real series),
+//!
+//!   x_(2m) + i x_(2m+1) = sum_(k<M) (E_k + i O_k) e^(2 pi i m k / M),
+//!   E_k = X_k + conj X_(M-k),  O_k = (X_k - conj X_(M-k)) w^k,
+//!
+//! where E and O are Hermitian in M, so both sums are real. For odd n it is the n-point complex
+//! inverse of the Hermitian spectrum, of which the real part is kept.
 
 use std::fmt;
 use std::sync::Arc;
 
 use num_complex::Complex64;
-use realfft::{ComplexToReal, RealFftPlanner};
+use rustfft::{Fft, FftDirection, FftPlannerScalar};
 
 use crate::error::{probe, try_filled, Error, Result};
 
@@ -25,8 +35,14 @@ use crate::error::{probe, try_filled, Error, Result};
 pub struct Synthesiser {
     n: usize,
     lines: usize,
-    plan: Arc<dyn ComplexToReal<f64>>,
+    /// The complex inverse FFT: n/2 points (even n) or n (odd n).
+    plan: Arc<dyn Fft<f64>>,
+    /// w^k = e^(2 pi i k / n), k < n/2 (even n; empty for odd n).
+    twiddles: Arc<Vec<Complex64>>,
+    /// X_0 ..= X_(n/2), the one-sided spectrum.
     spectrum: Vec<Complex64>,
+    /// The complex FFT's input and output.
+    buffer: Vec<Complex64>,
     scratch: Vec<Complex64>,
     period: Vec<f64>,
 }
@@ -59,15 +75,28 @@ impl Synthesiser {
         let zero = Complex64::new(0.0, 0.0);
         let spectrum = try_filled(n / 2 + 1, zero, "the roughness spectrum")?;
         let period = try_filled(n, 0.0, "the roughness period")?;
-        probe::<Complex64>(n.saturating_mul(4), "the roughness FFT plan")?;
-        let plan = RealFftPlanner::<f64>::new().plan_fft_inverse(n);
+        let len = if n % 2 == 0 { n / 2 } else { n };
+        let buffer = try_filled(len, zero, "the roughness FFT buffer")?;
+        let mut twiddles = Vec::new();
+        if n % 2 == 0 {
+            twiddles = try_filled(len, zero, "the roughness FFT twiddles")?;
+            let nf = n as f64;
+            for (k, w) in twiddles.iter_mut().enumerate() {
+                let (s, c) = (2.0 * std::f64::consts::PI * k as f64 / nf).sin_cos();
+                *w = Complex64::new(c, s);
+            }
+        }
+        probe::<Complex64>(len.saturating_mul(4), "the roughness FFT plan")?;
+        let plan = FftPlannerScalar::<f64>::new().plan_fft(len, FftDirection::Inverse);
         Ok(Synthesiser {
             n,
             lines,
             spectrum,
-            scratch: try_filled(plan.get_scratch_len(), zero, "the FFT scratch")?,
+            buffer,
+            scratch: try_filled(plan.get_inplace_scratch_len(), zero, "the FFT scratch")?,
             period,
             plan,
+            twiddles: Arc::new(twiddles),
         })
     }
 
@@ -78,7 +107,9 @@ impl Synthesiser {
             n: self.n,
             lines: self.lines,
             plan: Arc::clone(&self.plan),
+            twiddles: Arc::clone(&self.twiddles),
             spectrum: try_filled(self.spectrum.len(), zero, "the roughness spectrum")?,
+            buffer: try_filled(self.buffer.len(), zero, "the roughness FFT buffer")?,
             scratch: try_filled(self.scratch.len(), zero, "the FFT scratch")?,
             period: try_filled(self.period.len(), 0.0, "the roughness period")?,
         })
@@ -136,9 +167,35 @@ impl Synthesiser {
             let (s, c) = phi.sin_cos();
             *z = Complex64::new(0.5 * a * c, 0.5 * a * s);
         }
-        self.plan
-            .process_with_scratch(&mut self.spectrum, &mut self.period, &mut self.scratch)
-            .map_err(|e| Error::param("period", format!("inverse FFT failed: {e}")))?;
+        let x = &self.spectrum;
+        if self.n % 2 == 0 {
+            // The even/odd split (module docs).
+            let m = self.n / 2;
+            for (k, (z, w)) in self.buffer.iter_mut().zip(self.twiddles.iter()).enumerate() {
+                let (a, b) = (x[k], x[m - k].conj());
+                let (e, o) = (a + b, (a - b) * w);
+                *z = Complex64::new(e.re - o.im, e.im + o.re); // E + i O
+            }
+            self.plan
+                .process_with_scratch(&mut self.buffer, &mut self.scratch);
+            for (pair, z) in self.period.chunks_exact_mut(2).zip(&self.buffer) {
+                pair[0] = z.re;
+                pair[1] = z.im;
+            }
+        } else {
+            // The Hermitian spectrum: X_(n-k) = conj X_k.
+            let n = self.n;
+            self.buffer[0] = x[0];
+            for k in 1..=n / 2 {
+                self.buffer[k] = x[k];
+                self.buffer[n - k] = x[k].conj();
+            }
+            self.plan
+                .process_with_scratch(&mut self.buffer, &mut self.scratch);
+            for (p, z) in self.period.iter_mut().zip(&self.buffer) {
+                *p = z.re;
+            }
+        }
         Ok(&self.period)
     }
 
@@ -182,8 +239,18 @@ mod tests {
 
     #[test]
     fn matches_a_direct_sum_of_cosines() {
-        // Even and odd n, and a prime n (Bluestein/Rader paths of rustfft).
-        for (n, lines) in [(64, 20), (100, 49), (243, 100), (1009, 300), (2000, 997)] {
+        // Even and odd n, and a prime n (Bluestein/Rader paths of rustfft); n = 2 x prime puts
+        // the prime on the even path's half-length FFT.
+        for (n, lines) in [
+            (64, 20),
+            (100, 49),
+            (243, 100),
+            (1009, 300),
+            (2000, 997),
+            (2018, 1000),
+            (8, 3),
+            (3, 1),
+        ] {
             let mut st = 42 + n as u64;
             let a: Vec<f64> = (0..lines).map(|_| 1e-5 * uniform(&mut st)).collect();
             let p: Vec<f64> = (0..lines)

@@ -75,10 +75,10 @@ impl Synthesiser {
         let zero = Complex64::new(0.0, 0.0);
         let spectrum = try_filled(n / 2 + 1, zero, "the roughness spectrum")?;
         let period = try_filled(n, 0.0, "the roughness period")?;
-        let len = if n % 2 == 0 { n / 2 } else { n };
+        let len = if n.is_multiple_of(2) { n / 2 } else { n };
         let buffer = try_filled(len, zero, "the roughness FFT buffer")?;
         let mut twiddles = Vec::new();
-        if n % 2 == 0 {
+        if n.is_multiple_of(2) {
             twiddles = try_filled(len, zero, "the roughness FFT twiddles")?;
             let nf = n as f64;
             for (k, w) in twiddles.iter_mut().enumerate() {
@@ -168,7 +168,7 @@ impl Synthesiser {
             *z = Complex64::new(0.5 * a * c, 0.5 * a * s);
         }
         let x = &self.spectrum;
-        if self.n % 2 == 0 {
+        if self.n.is_multiple_of(2) {
             // The even/odd split (module docs).
             let m = self.n / 2;
             for (k, (z, w)) in self.buffer.iter_mut().zip(self.twiddles.iter()).enumerate() {
@@ -186,9 +186,9 @@ impl Synthesiser {
             // The Hermitian spectrum: X_(n-k) = conj X_k.
             let n = self.n;
             self.buffer[0] = x[0];
-            for k in 1..=n / 2 {
-                self.buffer[k] = x[k];
-                self.buffer[n - k] = x[k].conj();
+            for (k, v) in x.iter().enumerate().take(n / 2 + 1).skip(1) {
+                self.buffer[k] = *v;
+                self.buffer[n - k] = v.conj();
             }
             self.plan
                 .process_with_scratch(&mut self.buffer, &mut self.scratch);

@@ -641,7 +641,15 @@ pub fn validate_input(roughness: &[f64], dt: f64) -> Result<()> {
 impl Model {
     /// Refuse `dt` if it is outside the RK4 stability region of the linearised system.
     pub fn check_step(&self, dt: f64) -> Result<()> {
-        let (limit, mode) = stability_limit(self)?;
+        // The limit depends on the model alone: computed once per model (and its clones, such as
+        // the binding's cached one; ~0.5 ms of a 6 ms paper-case run), failures not kept.
+        let (limit, mode) = match self.limit.get() {
+            Some(v) => *v,
+            None => {
+                let v = stability_limit(self)?;
+                *self.limit.get_or_init(|| v)
+            }
+        };
         if dt > limit {
             // A wheel mode barely moved by the contact stiffness keeps its frequency: name it
             // when the limiting eigenvalue lies within 10 % of one (the bound is loose enough

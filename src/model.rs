@@ -5,6 +5,10 @@
 //! ([`crate::track::blocks`]), then x_w, dx_w/dt, y_w, dy_w/dt, y_m, dy_m/dt, then the wheel's
 //! modes if it has any ([`crate::wheel`]).
 
+use std::sync::{Arc, OnceLock};
+
+use num_complex::Complex;
+
 use crate::contact::{Contact, ContactLaw};
 use crate::error::{finite, positive, Result};
 use crate::track::{CompanionTrack, ModalTrack, Realisation, TrackDynamics, TrackModel};
@@ -139,6 +143,10 @@ pub struct Model {
     pub(crate) wheel: Wheel,
     pub(crate) contact: Contact,
     pub(crate) operating: Operating,
+    /// The RK4 stability limit and its eigenvalue ([`crate::integrate::stability_limit`]),
+    /// computed by the first [`Model::check_step`] and shared by the model's clones (a model is
+    /// never changed after [`Model::new`], so the limit holds for all of them).
+    pub(crate) limit: Arc<OnceLock<(f64, Complex<f64>)>>,
 }
 
 impl Model {
@@ -190,6 +198,7 @@ impl Model {
             wheel: wheel.clone(),
             contact: contact.clone(),
             operating: op.clone(),
+            limit: Arc::new(OnceLock::new()),
         })
     }
 

@@ -293,7 +293,28 @@ fn too_large_a_step_is_refused_with_the_limit() {
         &Operating::default(),
     )
     .unwrap();
-    assert!(stability_limit(&m2).unwrap().0 < 0.2 * limit);
+    let limit2 = stability_limit(&m2).unwrap().0;
+    assert!(limit2 < 0.2 * limit);
+    // The limit is computed once per model and kept by its clones: the second check of m (and
+    // of a clone) refuses and accepts exactly as the first, with the same message; m2 (its
+    // own limit) is not confused with m.
+    for mm in [m.clone(), m.clone().clone()] {
+        let e2 = mm
+            .simulate(&r, 1.2 * limit, &RunOptions::default())
+            .unwrap_err();
+        assert_eq!(e2.to_string(), e.to_string());
+        assert!(mm.simulate(&r, 0.9 * limit, &RunOptions::default()).is_ok());
+    }
+    for _ in 0..2 {
+        let e3 = m2
+            .clone()
+            .simulate(&r, 1.2 * limit2, &RunOptions::default())
+            .unwrap_err();
+        assert!(
+            matches!(e3, Error::StepTooLarge { limit: l, .. } if l == limit2),
+            "{e3}"
+        );
+    }
 }
 
 #[test]

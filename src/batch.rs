@@ -211,13 +211,13 @@ fn lane_mask<S: Vector<BATCH>>(bits: u32) -> S {
     S::load(&m)
 }
 
-/// x + h k (one RK4 stage argument), as `integrate::stage_arg`.
+/// x + h k (one RK4 stage argument), as `integrate::stage_arg` (fused).
 #[inline(always)]
 fn lane_arg<S: Vector<BATCH>>(x: &Mech<S>, h: S, k: &Mech<S>) -> Mech<S> {
     // (Loops, not closures: see `ModalStep::advance_lanes`.)
     let mut z = *x;
     for j in 0..6 {
-        z[j] = x[j] + h * k[j];
+        z[j] = h.fma(k[j], x[j]);
     }
     z
 }
@@ -629,7 +629,7 @@ impl Model {
             (f.fv[1], f.fl[1]) = (s2.fv, s2.fl);
             let k = self.lane_derivative(&zm, &s2);
             for j in 0..6 {
-                accm[j] += two * k[j];
+                accm[j] = two.fma(k[j], accm[j]); // integrate::accumulate
             }
             let zm = lane_arg(&xm, h2, &k);
             piece!(4);
@@ -641,7 +641,7 @@ impl Model {
             (f.fv[2], f.fl[2]) = (s3.fv, s3.fl);
             let k = self.lane_derivative(&zm, &s3);
             for j in 0..6 {
-                accm[j] += two * k[j];
+                accm[j] = two.fma(k[j], accm[j]); // integrate::accumulate
             }
             let zm = lane_arg(&xm, hdt, &k);
             piece!(7);
@@ -653,7 +653,7 @@ impl Model {
             (f.fv[3], f.fl[3]) = (s4.fv, s4.fl);
             let k = self.lane_derivative(&zm, &s4);
             for j in 0..6 {
-                xm[j] += h6 * (accm[j] + k[j]);
+                xm[j] = h6.fma(accm[j] + k[j], xm[j]); // integrate::rk4_update
             }
             piece!(10);
             const _: () = assert!(PASS_PIECES == 11);

@@ -90,21 +90,32 @@ pub fn stability_limit(model: &Model) -> Result<(f64, Complex<f64>)> {
     Ok(best)
 }
 
-/// x + h k for the wheel and small-mass states (one RK4 stage argument).
+/// x + h k for the wheel and small-mass states (one RK4 stage argument), a fused multiply-add
+/// per state (`f64::mul_add`: the FMA instruction in the AVX2 builds of the loops, the
+/// correctly rounded library fma on the portable path; the batched kernel repeats it).
 #[inline(always)]
 pub(crate) fn stage_arg(x: &[f64], h: f64, k: &[f64; MECH_STATES]) -> [f64; MECH_STATES] {
     let mut z = [0.0; MECH_STATES];
     for ((zj, xj), kj) in z.iter_mut().zip(x).zip(k) {
-        *zj = xj + h * kj;
+        *zj = h.mul_add(*kj, *xj);
     }
     z
 }
 
-/// acc += w k.
+/// acc += w k (fused, as [`stage_arg`]).
 #[inline(always)]
 pub(crate) fn accumulate(acc: &mut [f64; MECH_STATES], w: f64, k: &[f64; MECH_STATES]) {
     for (a, kj) in acc.iter_mut().zip(k) {
-        *a += w * kj;
+        *a = w.mul_add(*kj, *a);
+    }
+}
+
+/// x += h/6 (acc + k): the RK4 update of the wheel and small-mass states (fused, as
+/// [`stage_arg`]).
+#[inline(always)]
+pub(crate) fn rk4_update(x: &mut [f64], h6: f64, acc: &[f64; MECH_STATES], k: &[f64; MECH_STATES]) {
+    for ((xj, a), kj) in x.iter_mut().zip(acc).zip(k) {
+        *xj = h6.mul_add(a + kj, *xj);
     }
 }
 
@@ -826,9 +837,7 @@ impl Model {
             let s4 = w.sample(self, 3, o.0, o.1, 0.0, &zm, r1);
             w.record(3, &s4);
             let k = self.mech_derivative(&zm, &s4, self.load);
-            for ((xj, a), kj) in xm.iter_mut().zip(&accm).zip(&k) {
-                *xj += h6 * (a + kj);
-            }
+            rk4_update(xm, h6, &accm, &k);
             w.end_step(pass);
             out = t.finish::<S>(xt, za, acc, s4.fv, s4.fl, h6);
         }
@@ -985,9 +994,7 @@ impl Model {
             (f.fv[3], f.fl[3]) = (s4.fv, s4.fl);
             w.record(3, &s4);
             let k = self.mech_derivative(&zm, &s4, self.load);
-            for ((xj, a), kj) in xm.iter_mut().zip(&accm).zip(&k) {
-                *xj += h6 * (a + kj);
-            }
+            rk4_update(xm, h6, &accm, &k);
             if pass {
                 step.advance::<S>(xt, cut[3], cut[4], &e, &mut sums);
                 d = step.reduce(&sums);

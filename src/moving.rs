@@ -39,7 +39,7 @@ use num_complex::Complex64;
 use crate::contact::Contact;
 use crate::error::{Error, Result};
 use crate::integrate::{
-    accumulate, record_with, rk4_amplification, rk4_limit, simulate_with, stage_arg,
+    accumulate, record_with, rk4_amplification, rk4_limit, rk4_update, simulate_with, stage_arg,
     validate_input, Flexible, ObservedRun, Observer, Recording, Rigid, RunOptions, Series,
     WheelPart,
 };
@@ -1152,9 +1152,7 @@ impl MovingModel {
             (f.fv[3], f.fl[3]) = (s4.fv, s4.fl);
             w.record(3, &s4);
             let k = model.mech_derivative(&zm, &s4, model.load);
-            for ((xj, a), kj) in xm.iter_mut().zip(&accm).zip(&k) {
-                *xj += h6 * (a + kj);
-            }
+            rk4_update(xm, h6, &accm, &k);
             if pass {
                 step.advance::<S>(xt, cut[3], cut[4], &e, &mut sums);
                 d = step.reduce(&sums);

@@ -54,6 +54,8 @@ pub trait Vector<const N: usize>:
     fn sqrt(self) -> Self;
     /// Bit l set where lane l of the mask `self` is set (its sign bit).
     fn bits(self) -> u32;
+    /// self * a + b with a single rounding per lane (IEEE fusedMultiplyAdd).
+    fn fma(self, a: Self, b: Self) -> Self;
     /// The `N` values.
     #[inline(always)]
     fn to_array(self) -> [f64; N] {
@@ -94,6 +96,10 @@ impl F4 for wide::f64x4 {
 }
 
 impl Vector<4> for wide::f64x4 {
+    #[inline(always)]
+    fn fma(self, a: Self, b: Self) -> Self {
+        F4::mul_add(self, a, b)
+    }
     #[inline(always)]
     fn splat(x: f64) -> Self {
         wide::f64x4::splat(x)
@@ -229,6 +235,10 @@ mod avx {
         }
     }
     impl Vector<4> for Avx {
+        #[inline(always)]
+        fn fma(self, a: Avx, b: Avx) -> Avx {
+            unsafe { Avx(_mm256_fmadd_pd(self.0, a.0, b.0)) }
+        }
         #[inline(always)]
         fn splat(x: f64) -> Avx {
             unsafe { Avx(_mm256_set1_pd(x)) }

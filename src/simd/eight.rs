@@ -63,6 +63,10 @@ fn halves(x: &[f64; 8]) -> (&[f64; 4], &[f64; 4]) {
 
 impl<T: Vector<4>> Vector<8> for Pair<T> {
     #[inline(always)]
+    fn fma(self, a: Self, b: Self) -> Self {
+        Pair(self.0.fma(a.0, b.0), self.1.fma(a.1, b.1))
+    }
+    #[inline(always)]
     fn splat(x: f64) -> Self {
         Pair(T::splat(x), T::splat(x))
     }
@@ -168,6 +172,10 @@ mod avx512 {
     }
 
     impl Vector<8> for Avx512 {
+        #[inline(always)]
+        fn fma(self, a: Avx512, b: Avx512) -> Avx512 {
+            unsafe { Avx512(_mm512_fmadd_pd(self.0, a.0, b.0)) }
+        }
         #[inline(always)]
         fn splat(x: f64) -> Avx512 {
             unsafe { Avx512(_mm512_set1_pd(x)) }

@@ -92,8 +92,10 @@ impl Chunk {
 /// inert (sig = -1, all weights 0, state 0). State layout: chunk c holds u in [8c, 8c+4) and v in
 /// [8c+4, 8c+8).
 ///
-/// The loops use plain SIMD multiplies and adds (never fused multiply-adds), so every lane rounds
-/// exactly as scalar code would and results do not depend on the SIMD width.
+/// The loops use plain SIMD multiplies and adds, and the closed-form pass ([`ModalStep::advance`])
+/// IEEE fused multiply-adds (the FMA instruction, or the correctly rounded `f64::mul_add` on the
+/// portable path), so every lane rounds exactly as scalar code would and results do not depend on
+/// the SIMD width.
 #[derive(Debug, Clone)]
 pub struct ModalTrack {
     chunks: Vec<Chunk>,
@@ -333,9 +335,11 @@ struct StepChunk {
     /// 2: theta_r).
     input: usize,
     signal: usize,
-    /// R(hp), real and imaginary part.
+    /// R(hp), real and imaginary part, and the imaginary part negated (an exact negation,
+    /// stored so that the pass's fused multiply-adds need no run-time sign change).
     rr: Lanes,
     ri: Lanes,
+    nri: Lanes,
     /// G_1..G_4 (hp), real parts; imaginary parts of G_1..G_3 (G_4 = h/6 is real).
     gr: [Lanes; 4],
     gi: [Lanes; 3],
@@ -449,6 +453,7 @@ impl ModalTrack {
                 signal: BLOCK_SIGNAL[m.block],
                 rr: z,
                 ri: z,
+                nri: z,
                 gr: [z; 4],
                 gi: [z; 3],
                 du: [z; 4],
@@ -459,6 +464,7 @@ impl ModalTrack {
                     ClosedFormRk4::new(h, Complex64::new(m.sig[l], m.om[l]));
                 sc.rr[l] = r.re;
                 sc.ri[l] = r.im;
+                sc.nri[l] = -r.im;
                 // advance() applies the block's input signal; a padding lane has no input
                 // (gv = gl = 0) and must stay at zero, as in the ODE (dz/dt = -z).
                 let live = if m.gv[l] != 0.0 || m.gl[l] != 0.0 {
@@ -604,17 +610,26 @@ impl ModalStep {
                 S::splat(ei[2]),
                 S::splat(ei[3]),
             ];
-            let (rr, ri) = (S::load(&m.rr), S::load(&m.ri));
-            let gu = ((S::load(&m.gr[0]) * e[0] + S::load(&m.gr[1]) * e[1])
-                + S::load(&m.gr[2]) * e[2])
-                + S::load(&m.gr[3]) * e[3];
-            let gw =
-                (S::load(&m.gi[0]) * e[0] + S::load(&m.gi[1]) * e[1]) + S::load(&m.gi[2]) * e[2];
-            let nu = (rr * u - ri * v) + gu;
-            let nv = (ri * u + rr * v) + gw;
+            let (rr, ri, nri) = (S::load(&m.rr), S::load(&m.ri), S::load(&m.nri));
+            // Fused multiply-adds, in this order (the batched pass, `lanes.rs`, repeats it
+            // lane by lane): G e = g_3 e_3 + (g_2 e_2 + (g_1 e_1 + g_0 e_0)),
+            // z <- R z + G e, then each sum += d_u u + (d_v v + sum).
+            let gu = S::load(&m.gr[3]).mul_add(
+                e[3],
+                S::load(&m.gr[2]).mul_add(
+                    e[2],
+                    S::load(&m.gr[1]).mul_add(e[1], S::load(&m.gr[0]) * e[0]),
+                ),
+            );
+            let gw = S::load(&m.gi[2]).mul_add(
+                e[2],
+                S::load(&m.gi[1]).mul_add(e[1], S::load(&m.gi[0]) * e[0]),
+            );
+            let nu = rr.mul_add(u, nri.mul_add(v, gu));
+            let nv = ri.mul_add(u, rr.mul_add(v, gw));
             store(xc, nu, nv);
             for (k, s) in sums[m.signal].iter_mut().enumerate() {
-                *s += S::load(&m.du[k]) * nu + S::load(&m.dv[k]) * nv;
+                *s = S::load(&m.du[k]).mul_add(nu, S::load(&m.dv[k]).mul_add(nv, *s));
             }
         }
     }
@@ -636,8 +651,9 @@ impl ModalStep {
     /// Y(z_(n+1)) = D(z_n) + sum_j B_j f_j: the next step's stage outputs from this step's forces.
     #[inline(always)]
     pub fn next<S: F4>(&self, d: &StageOutputs, f: &StageForces) -> StageOutputs {
+        // T_j = B_lj f_lj + B_vj f_vj (one fused multiply-add), summed as a tree.
         let term = |bv: &[Lanes; 4], bl: &[Lanes; 4], j: usize| {
-            S::load(&bv[j]) * S::splat(f.fv[j]) + S::load(&bl[j]) * S::splat(f.fl[j])
+            S::load(&bl[j]).mul_add(S::splat(f.fl[j]), S::load(&bv[j]) * S::splat(f.fv[j]))
         };
         let (bx, by) = ((&self.bxv, &self.bxl), (&self.byv, &self.byl));
         let sx = (S::load(&d.x) + (term(bx.0, bx.1, 0) + term(bx.0, bx.1, 1)))
@@ -651,20 +667,21 @@ impl ModalStep {
         sx.store(&mut out.x);
         sy.store(&mut out.y);
         for j in 0..4 {
-            out.theta += self.btv[j] * f.fv[j] + self.btl[j] * f.fl[j];
+            out.theta = self.btl[j].mul_add(f.fl[j], self.btv[j].mul_add(f.fv[j], out.theta));
         }
         out
     }
 
     /// (x_r, y_r) at the argument of stage `k` (0-based, >= 1): Y_k + sum_(j<k) A_kj f_j, the most
-    /// recent force added last (it is the one the caller has just computed).
+    /// recent force added last (it is the one the caller has just computed), each term a fused
+    /// multiply-add (`f64::mul_add`: the FMA instruction in the AVX2 build of the loop).
     #[inline(always)]
     pub fn stage_outputs(&self, k: usize, y: &StageOutputs, f: &StageForces) -> (f64, f64) {
         let (mut xr, mut yr) = (y.x[k], y.y[k]);
         for j in 0..k {
             let a = &self.a[k][j];
-            xr += a[0] * f.fv[j] + a[1] * f.fl[j];
-            yr += a[2] * f.fv[j] + a[3] * f.fl[j];
+            xr = a[1].mul_add(f.fl[j], a[0].mul_add(f.fv[j], xr));
+            yr = a[3].mul_add(f.fl[j], a[2].mul_add(f.fv[j], yr));
         }
         (xr, yr)
     }

@@ -745,6 +745,27 @@ impl Ensemble {
         &self.cfg
     }
 
+    /// Whether `ws` is a workspace of this ensemble's sizes (as [`Ensemble::workspace`] makes).
+    fn fits(&self, ws: &EnsembleWorkspace) -> bool {
+        ws.run.state().len() == self.model.len()
+            && ws.roughness[0].len() == self.cfg.samples
+            && ws.window[0][0].len() == self.cfg.samples - self.cfg.settle
+            && ws.synth.period_len() == self.synth.period_len()
+            && ws.synth.lines() == self.synth.lines()
+            && ws.bands.plan() == self.bands.plan()
+            && ws.bands.window() == self.bands.window()
+    }
+
+    /// A workspace from `spare` if one there fits this ensemble, else a new one.
+    fn take_workspace(&self, spare: &mut Vec<EnsembleWorkspace>) -> Result<EnsembleWorkspace> {
+        while let Some(ws) = spare.pop() {
+            if self.fits(&ws) {
+                return Ok(ws);
+            }
+        }
+        self.workspace()
+    }
+
     /// Buffers for one thread, allocated fallibly ([`Error::OutOfMemory`]).
     pub fn workspace(&self) -> Result<EnsembleWorkspace> {
         let window = self.cfg.samples - self.cfg.settle;
@@ -910,6 +931,20 @@ impl Ensemble {
     /// `lines()` per row) on `threads` threads; one result per row, in row order. The results do
     /// not depend on `threads`.
     pub fn run_batch(&self, phases: &[f64], threads: usize) -> Result<Vec<Result<Outcome>>> {
+        self.run_batch_in(phases, threads, &mut Vec::new())
+    }
+
+    /// [`Ensemble::run_batch`] with the per-thread workspaces taken from `spare` (those that fit
+    /// this ensemble; new ones for the rest) and returned to it: a caller that runs one ensemble
+    /// chunk after chunk reuses the buffers (~20 MB per thread for the paper case) instead of
+    /// allocating and faulting them in for every chunk. Every buffer a realisation reads is
+    /// written by it first, so the results are those of fresh workspaces (tested).
+    pub fn run_batch_in(
+        &self,
+        phases: &[f64],
+        threads: usize,
+        spare: &mut Vec<EnsembleWorkspace>,
+    ) -> Result<Vec<Result<Outcome>>> {
         let k = self.lines();
         if !phases.len().is_multiple_of(k) {
             return Err(Error::param(
@@ -922,20 +957,22 @@ impl Ensemble {
         }
         let rows: Vec<&[f64]> = phases.chunks(k).collect();
         let m = rows.len();
-        if m == 1 {
-            // One realisation: the scalar kernel (a batch would step three idle lanes).
-            let mut ws = self.workspace()?;
-            return Ok(vec![self.run_one(rows[0], &mut ws)]);
-        }
-        if threads == 1 || m <= BATCH {
-            let mut ws = self.workspace()?;
-            return Ok(self.run_lanes(&rows, &mut ws));
+        if m == 1 || threads == 1 || m <= BATCH {
+            let mut ws = self.take_workspace(spare)?;
+            let out = if m == 1 {
+                // One realisation: the scalar kernel (a batch would step idle lanes).
+                vec![self.run_one(rows[0], &mut ws)]
+            } else {
+                self.run_lanes(&rows, &mut ws)
+            };
+            spare.push(ws);
+            return Ok(out);
         }
         // Each thread takes BATCH realisations at a time.
         let threads = threads.min(m.div_ceil(BATCH));
-        // One workspace per thread, allocated here (fallibly) before any thread starts.
+        // One workspace per thread, taken or allocated here (fallibly) before any thread starts.
         let workspaces = (0..threads)
-            .map(|_| self.workspace().map(Mutex::new))
+            .map(|_| self.take_workspace(spare).map(Mutex::new))
             .collect::<Result<Vec<_>>>()?;
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(threads)
@@ -966,6 +1003,11 @@ impl Ensemble {
                 });
             }
         });
+        spare.extend(
+            workspaces
+                .into_iter()
+                .map(|w| w.into_inner().unwrap_or_else(PoisonError::into_inner)),
+        );
         let mut done = done.into_inner().unwrap_or_else(PoisonError::into_inner);
         done.sort_unstable_by_key(|(i, _)| *i);
         Ok(done.into_iter().map(|(_, outcome)| outcome).collect())
@@ -1285,10 +1327,10 @@ mod tests {
 
     #[test]
     fn batched_realisations_are_the_scalar_ones() {
-        // The batched kernel (four realisations in SIMD lanes) against the scalar kernel, one
-        // realisation at a time: identical outcomes (statistics, band levels, kept series),
+        // The batched kernel (BATCH = 8 realisations in SIMD lanes) against the scalar kernel,
+        // one realisation at a time: identical outcomes (statistics, band levels, kept series),
         // with lanes that lose contact and lanes that diverge (runaway beyond 2.45 W) among
-        // lanes that do neither (checked below), and a short last batch (6 = 4 + 2).
+        // lanes that do neither (checked below), and a short last batch (14 = 8 + 6).
         let mut cfg = config();
         cfg.amplitudes = (0..40).map(|j| 2e-6 + 1e-6 * (j % 3) as f64).collect();
         cfg.amplitudes = (0..40).map(|j| 8e-6 + 4e-6 * (j % 3) as f64).collect();
@@ -1305,9 +1347,10 @@ mod tests {
         .unwrap();
         let ens = Ensemble::new(vertical, cfg).unwrap();
         let k = ens.lines();
-        let mut p = phases(6, k);
-        // Realisations 2 and 5: one set of coherent phases (the roughness peaks outside the run).
-        for r in [2, 5] {
+        let mut p = phases(14, k);
+        // Realisations 2, 5 and 11: one set of coherent phases (the roughness peaks outside the
+        // run).
+        for r in [2, 5, 11] {
             p[r * k..(r + 1) * k].fill(0.3);
         }
         let mut ws = ens.workspace().unwrap();
@@ -1328,6 +1371,30 @@ mod tests {
                 scalar,
                 "{threads} threads"
             );
+        }
+    }
+
+    #[test]
+    fn reused_workspaces_give_the_results_of_fresh_ones() {
+        // Workspaces kept from a previous chunk (as the binding keeps them between calls), and
+        // one of another ensemble's sizes (which is dropped, not used), against fresh ones:
+        // the same outcomes, bit for bit, on one thread and on two.
+        let ens = Ensemble::new(paper_model(), config()).unwrap();
+        let k = ens.lines();
+        let p = phases(30, k);
+        let (first, second) = p.split_at(19 * k);
+        let mut other_cfg = config();
+        other_cfg.samples = 1501;
+        let other = Ensemble::new(paper_model(), other_cfg).unwrap();
+        for threads in [1, 2] {
+            let fresh = ens.run_batch(second, threads).unwrap();
+            let mut spare = vec![other.workspace().unwrap()];
+            let a = ens.run_batch_in(first, threads, &mut spare).unwrap();
+            assert_eq!(a, ens.run_batch(first, threads).unwrap());
+            assert_eq!(spare.len(), threads, "the misfit was dropped");
+            assert!(spare.iter().all(|w| ens.fits(w)));
+            let b = ens.run_batch_in(second, threads, &mut spare).unwrap();
+            assert_eq!(b, fresh, "{threads} threads");
         }
     }
 

@@ -13,7 +13,7 @@ use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 
 use crate::contact::{Contact, CreepLaw};
-use crate::ensemble::{Channel, Ensemble, EnsembleConfig, Window, BAND_OUTPUTS};
+use crate::ensemble::{Channel, Ensemble, EnsembleConfig, EnsembleWorkspace, Window, BAND_OUTPUTS};
 use crate::error::{try_filled, try_with_capacity, Error};
 use crate::integrate::{stability_limit, Recording, RunOptions, SERIES};
 use crate::model::{Model, Operating, Wheel};
@@ -692,6 +692,51 @@ fn array2<'py>(
         .map_err(|e| SimulationError::new_err(format!("internal: array shape: {e}")))
 }
 
+/// Every field of an ensemble's configuration as bits (lengths before lists), after the model's
+/// key: two calls with the same key run the same ensemble, bit for bit.
+fn ensemble_key(params: &Params, cfg: &EnsembleConfig) -> Vec<u64> {
+    let mut k = params.key();
+    let list = |k: &mut Vec<u64>, v: &[f64]| {
+        k.push(v.len() as u64);
+        k.extend(v.iter().map(|x| x.to_bits()));
+    };
+    list(&mut k, &cfg.amplitudes);
+    k.extend([cfg.period as u64, cfg.samples as u64, cfg.dt.to_bits()]);
+    k.push(cfg.settle as u64);
+    list(&mut k, &cfg.band_edges);
+    k.push(cfg.keep.len() as u64);
+    k.extend(cfg.keep.iter().map(|c| c.name().len() as u64));
+    k.extend(
+        cfg.keep
+            .iter()
+            .flat_map(|c| c.name().bytes().map(u64::from)),
+    );
+    k.push(cfg.window as u64);
+    let r = &cfg.run;
+    k.extend([
+        u64::from(r.check_step),
+        r.runaway_factor.to_bits(),
+        u64::from(r.portable_simd),
+        u64::from(r.avx512),
+    ]);
+    k
+}
+
+/// The ensemble of the previous `ensemble` call and its threads' workspaces, kept for the next
+/// call with the same key: `wheelrail.ensemble` calls once per chunk (progress, bounded
+/// buffers), and building the ensemble (its FFT plans, the Hann window, the model's stability
+/// check) and allocating and faulting in ~20 MB of workspace per thread cost ~30 ms a call,
+/// ~2 ms per realisation at 16 realisations per chunk. One configuration is kept (the memory of
+/// its workspaces stays allocated until a call with another configuration replaces it); a call
+/// made while another runs builds its own.
+struct EnsembleCache {
+    key: Vec<u64>,
+    ens: Ensemble,
+    spare: Vec<EnsembleWorkspace>,
+}
+
+static ENSEMBLE: Mutex<Option<EnsembleCache>> = Mutex::new(None);
+
 /// Run a batch of ensemble realisations (see `wheelrail.ensemble`): one per row of `phases`.
 ///
 /// Returns a dict: the scalar statistics as (m,) arrays (NaN, and -1 events, for a failed
@@ -765,9 +810,21 @@ fn ensemble<'py>(
     };
     let (outcomes, bands) = py
         .detach(move || -> Result<_, Error> {
-            let ens = Ensemble::new(params.model()?, cfg)?;
+            let key = ensemble_key(&params, &cfg);
+            let cached = ENSEMBLE
+                .lock()
+                .unwrap_or_else(PoisonError::into_inner)
+                .take()
+                .filter(|c| c.key == key);
+            let (ens, mut spare) = match cached {
+                Some(c) => (c.ens, c.spare),
+                None => (Ensemble::new(params.model()?, cfg)?, Vec::new()),
+            };
             let bands = ens.bands();
-            Ok((ens.run_batch(&phases, workers)?, bands))
+            let out = ens.run_batch_in(&phases, workers, &mut spare);
+            *ENSEMBLE.lock().unwrap_or_else(PoisonError::into_inner) =
+                Some(EnsembleCache { key, ens, spare });
+            Ok((out?, bands))
         })
         .map_err(to_py)?;
 

@@ -1,14 +1,14 @@
-//! The batched kernel (`Model::run_batch`: four realisations in SIMD lanes) against the scalar
+//! The batched kernel (`Model::run_batch`: BATCH = 8 realisations in SIMD lanes) against the scalar
 //! kernel (`Model::run`), interleaved, on the paper case (Figure 8: W = 100 kN, delta = 10 mm,
 //! 0.11 s at dt = 2 us = 55,000 RK4 steps), statistics only (what an ensemble's step loop does).
 //!
-//! Each repeat runs four scalar realisations and one batch of the same four roughness series,
+//! Each repeat runs BATCH scalar realisations and one batch of the same BATCH roughness series,
 //! one after the other, and times each by the CPU time of this thread
 //! (`CLOCK_THREAD_CPUTIME_ID`), which other processes on a shared machine change far less than
 //! the wall time. Prints min / median / max of ns per step per realisation and the ratio.
 //!
 //! Then the same for whole ensemble realisations (synthesis, stepping with statistics and the
-//! band windows, Hann band analysis; `benches/ensemble.rs`'s configuration): four
+//! band windows, Hann band analysis; `benches/ensemble.rs`'s configuration): BATCH
 //! `Ensemble::run_one` (scalar kernel) against one `Ensemble::run_lanes` (batched), ms per
 //! realisation.
 //!
@@ -48,7 +48,7 @@ fn thread_ns() -> f64 {
 }
 
 /// A deterministic broadband roughness of a few micrometres (benches/kernel.rs's), shifted by
-/// `shift` samples so that the four lanes differ.
+/// `shift` samples so that the lanes differ.
 fn roughness(shift: usize) -> Vec<f64> {
     (shift..SAMPLES + shift)
         .map(|i| {

@@ -196,7 +196,7 @@ def main():
         print(
             f"batched kernel: {rate:.2f} Gflop/s per core = {rate / peak:.1%} of the "
             f"{peak:.1f} Gflop/s {path}-FMA peak at {ghz:.2f} GHz ({2 * peak:.1f} on 2 cores; the "
-            f"kernel fuses no multiply-add, so its own bound is half the peak)"
+            f"pass and the stage outputs use fused multiply-adds, the contact law does not)"
         )
     print("load average after:  {:.2f} {:.2f} {:.2f}".format(*os.getloadavg()))
 

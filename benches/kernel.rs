@@ -138,8 +138,8 @@ fn flexible_wheel(c: &mut Criterion) {
     g.finish();
 }
 
-/// The batched kernel (four realisations in SIMD lanes, `Model::run_batch`) against four scalar
-/// runs of the same roughness, statistics only; the throughput is per realisation-step, so the
+/// The batched kernel (BATCH = 8 realisations in SIMD lanes, `Model::run_batch`) against BATCH
+/// scalar runs of the same roughness, statistics only; the throughput is per realisation-step, so the
 /// two lines' ns/element compare directly.
 fn batched(c: &mut Criterion) {
     let dt = 2e-6;
@@ -161,11 +161,11 @@ fn batched(c: &mut Criterion) {
         check_step: false,
         ..RunOptions::default()
     };
-    let mut g = c.benchmark_group("paper_case_0.11s_x4");
+    let mut g = c.benchmark_group("paper_case_0.11s_batch");
     g.throughput(Throughput::Elements((BATCH * (n - 1)) as u64));
     g.sample_size(20);
     let mut ws = Workspace::new(&model);
-    g.bench_function("scalar_x4/stats_only", |b| {
+    g.bench_function("scalar_each/stats_only", |b| {
         b.iter(|| {
             let mut peak = 0.0f64;
             for r in &lanes {

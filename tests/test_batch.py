@@ -1,8 +1,8 @@
-"""The batched kernel from Python (``_core.batch_statistics``: rows run four at a time in SIMD
-lanes) against the scalar kernel (``_core.simulate`` with statistics only) on the same roughness:
-the statistics must be identical (the batch performs each lane's scalar arithmetic in the scalar
-order, docs/model.md "Batched stepping"), and an ensemble of realisations that lose contact or
-diverge must equal the scalar ``simulate()`` of each."""
+"""The batched kernel from Python (``_core.batch_statistics``: rows run ``_core.BATCH`` at a time
+in SIMD lanes) against the scalar kernel (``_core.simulate`` with statistics only) on the same
+roughness: the statistics must be identical (the batch performs each lane's scalar arithmetic in
+the scalar order, docs/model.md "Batched stepping"), and an ensemble of realisations that lose
+contact or diverge must equal the scalar ``simulate()`` of each."""
 
 from __future__ import annotations
 
@@ -36,17 +36,21 @@ def rows(n, scale):
 
 @pytest.mark.parametrize("offset, load", [(0.010, 100e3), (0.030, 50e3)])
 def test_batch_statistics_equal_the_scalar_kernel(offset, load):
-    # Five rows: a full batch and a padded one; amplitudes from gentle to contact-losing.
+    # A full batch and a padded one (BATCH + 3 rows); amplitudes from gentle to contact-losing;
+    # on the default path (AVX-512 where the CPU has it) and on the AVX2 one.
+    assert _core.BATCH == 8
+    n = _core.BATCH + 3
     m = model(offset=offset, load=load)
-    r = rows(5, [1.0, 6.0, 0.5, 4.0])
+    r = rows(n, [1.0, 6.0, 0.5, 4.0])
     out = _core.batch_statistics(r, DT, model=m, settle=SETTLE)
-    assert len(out) == 5
+    assert _core.batch_statistics(r, DT, model=m, settle=SETTLE, avx512=False) == out
+    assert len(out) == n
     lost = 0
     for i, row in enumerate(r):
         ref = _core.simulate(row, DT, model=m, outputs=[], settle=SETTLE)["statistics"]
         assert out[i] == ref, i  # exact: same bits (dict of floats compared with ==)
         lost += ref["contact_loss_fraction"] > 0
-    assert 0 < lost < 5  # some rows lose contact, some do not
+    assert 0 < lost < n  # some rows lose contact, some do not
 
 
 def test_a_failed_row_is_its_own_error():
@@ -78,14 +82,15 @@ def test_bad_batches_are_refused_by_name():
 
 
 def test_ensemble_realisations_are_their_scalar_simulations():
-    # The ensemble runs four realisations per batch: each completed realisation's statistics
+    # The ensemble runs eight realisations per batch (12: a full batch and a short one, on two
+    # threads): each completed realisation's statistics
     # equal those of simulate() on its roughness (ens.simulate(i)), exactly; with a 0.4 kg small
     # mass some realisations of seed 1 diverge (tests/test_ensemble.py's FRAGILE case), and their
     # errors are simulate()'s.
     kw = {"duration": DURATION, "settle": SETTLE * DT, "progress": False, "seed": 1}
-    ens = ensemble(8, workers=2, contact=Contact(small_mass=0.4), **kw)
-    assert 0 < ens.ok.sum() < 8
-    for i in range(8):
+    ens = ensemble(12, workers=2, contact=Contact(small_mass=0.4), **kw)
+    assert 0 < ens.ok.sum() < 12
+    for i in range(12):
         if ens.ok[i]:
             stats = ens.simulate(i).statistics
             for name in STATISTICS:

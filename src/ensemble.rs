@@ -1021,6 +1021,17 @@ mod tests {
     use crate::model::{Operating, Wheel};
     use crate::track::{Realisation, TrackModel};
 
+    /// Uniform pseudo-random numbers in [-0.5, 0.5) from `seed` (64-bit LCG, top 53 bits).
+    fn noise(seed: u64) -> impl FnMut() -> f64 {
+        let mut st = seed;
+        move || {
+            st = st
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (st >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        }
+    }
+
     #[test]
     fn simd_and_scalar_ffts_give_the_same_band_levels() {
         // The band analysis takes rustfft's SIMD back end where the CPU has one; its levels must
@@ -1029,13 +1040,7 @@ mod tests {
         // differences are ~eps log2(N) relative in power, 1e-13 dB; 1e-10 dB leaves room for
         // the bands 40 dB below the largest.
         let (n, dt) = (50_000usize, 2e-6);
-        let mut st = 7u64;
-        let mut noise = || {
-            st = st
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (st >> 11) as f64 / (1u64 << 53) as f64 - 0.5
-        };
+        let mut noise = noise(7);
         let x: Vec<f64> = (0..n).map(|_| noise()).collect();
         let y: Vec<f64> = (0..n).map(|_| 1e-3 * noise()).collect();
         let edges: Vec<f64> = (0..=25)
@@ -1169,13 +1174,7 @@ mod tests {
         // A large offset and broadband x (like f_v ~ 1e5 N) packed with a small y: each comes
         // out as analysed alone, to rounding of the larger one's norm.
         let n = 1001usize;
-        let mut st = 3u64;
-        let mut noise = || {
-            st = st
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (st >> 11) as f64 / (1u64 << 53) as f64 - 0.5
-        };
+        let mut noise = noise(3);
         let x: Vec<f64> = (0..n).map(|_| 1e5 + 1e4 * noise()).collect();
         let y: Vec<f64> = (0..n).map(|_| 1e-2 * noise()).collect();
         let edges: Vec<f64> = (-10..=7)

@@ -8,6 +8,7 @@
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use std::hint::black_box;
+use wheelrail::batch::BATCH;
 use wheelrail::contact::Contact;
 use wheelrail::ensemble::{fft_length, BandAnalyser, BandPlan, Ensemble, EnsembleConfig, Window};
 use wheelrail::integrate::RunOptions;
@@ -93,13 +94,20 @@ fn parts(c: &mut Criterion) {
     g.bench_function("one_realisation", |b| {
         b.iter(|| black_box(ens.run_one(&p, &mut ws).unwrap().summary))
     });
-    // Four realisations in the batched kernel (per iteration: four, so divide by 4).
-    let q: Vec<Vec<f64>> = (0..4)
+    // BATCH realisations in the batched kernel (per iteration: BATCH, so divide by BATCH).
+    let q: Vec<Vec<f64>> = (0..BATCH)
         .map(|l| p.iter().map(|v| v + 0.1 * l as f64).collect())
         .collect();
     let rows: Vec<&[f64]> = q.iter().map(|v| v.as_slice()).collect();
-    g.bench_function("four_realisations_batched", |b| {
-        b.iter(|| black_box(ens.run_lanes(&rows, &mut ws)[3].as_ref().unwrap().summary))
+    g.bench_function("batch_of_realisations", |b| {
+        b.iter(|| {
+            black_box(
+                ens.run_lanes(&rows, &mut ws)[BATCH - 1]
+                    .as_ref()
+                    .unwrap()
+                    .summary,
+            )
+        })
     });
     g.finish();
 }

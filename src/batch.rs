@@ -156,6 +156,11 @@ impl BatchWorkspace {
         }
     }
 
+    /// Whether these buffers are `model`'s (its state length and split, see `Workspace::fits`).
+    pub(crate) fn fits(&self, model: &Model) -> bool {
+        self.x.len() == model.len() && self.scalar.fits(model)
+    }
+
     /// The final state of lane `l` after a successful run (the scalar layout, as
     /// [`Workspace::state`]).
     pub fn state(&self, l: usize) -> Vec<f64> {
@@ -259,7 +264,7 @@ impl Model {
                 ),
             ));
         }
-        if ws.x.len() != self.len() {
+        if !ws.fits(self) {
             return Err(Error::param("workspace", "was made for another model"));
         }
         if opts.check_step {

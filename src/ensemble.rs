@@ -747,7 +747,8 @@ impl Ensemble {
 
     /// Whether `ws` is a workspace of this ensemble's sizes (as [`Ensemble::workspace`] makes).
     fn fits(&self, ws: &EnsembleWorkspace) -> bool {
-        ws.run.state().len() == self.model.len()
+        ws.run.fits(&self.model)
+            && ws.batch.fits(&self.model)
             && ws.roughness[0].len() == self.cfg.samples
             && ws.window[0][0].len() == self.cfg.samples - self.cfg.settle
             && ws.synth.period_len() == self.synth.period_len()

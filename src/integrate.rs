@@ -597,6 +597,12 @@ impl Workspace {
         }
     }
 
+    /// Whether these buffers are `model`'s: its state length and its split into track and
+    /// wheel (two models of one total length can split it differently).
+    pub(crate) fn fits(&self, model: &Model) -> bool {
+        self.x.len() == model.len() && self.za.len() == model.mech
+    }
+
     /// The current state.
     pub fn state(&self) -> &[f64] {
         &self.x
@@ -701,7 +707,7 @@ impl Model {
         obs: &mut O,
     ) -> Result<()> {
         validate_input(roughness, dt)?;
-        if ws.x.len() != self.len() {
+        if !ws.fits(self) {
             return Err(Error::param("workspace", "was made for another model"));
         }
         if opts.check_step {
@@ -718,9 +724,11 @@ impl Model {
 
     /// Run the step loop compiled for the widest SIMD the CPU offers. The loop is the same code
     /// either way; AVX2 only widens the vectors, and the FMA it is compiled with runs only the
-    /// explicit fused multiply-adds of the wheel modes' pass (which the portable path computes as
-    /// correctly rounded `f64::mul_add`; no other product and sum is ever fused), so every result
-    /// is bit-identical to the baseline SSE2 build.
+    /// explicit fused multiply-adds (`F4::mul_add`, `Vector::fma`, `f64::mul_add`: the passes, the
+    /// stage outputs, the wheel and small-mass stage arguments; docs/model.md, "Fused
+    /// multiply-adds"), which the portable path computes as the correctly rounded library fma;
+    /// no other product and sum is fused, so every result is bit-identical to the baseline SSE2
+    /// build.
     #[allow(clippy::too_many_arguments)]
     fn run_dispatch<T: FusedStages, O: Observer>(
         &self,

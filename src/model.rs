@@ -144,8 +144,10 @@ pub struct Model {
     pub(crate) contact: Contact,
     pub(crate) operating: Operating,
     /// The RK4 stability limit and its eigenvalue ([`crate::integrate::stability_limit`]),
-    /// computed by the first [`Model::check_step`] and shared by the model's clones (a model is
-    /// never changed after [`Model::new`], so the limit holds for all of them).
+    /// computed by the first [`Model::check_step`] and shared by the model's clones. Rule: a
+    /// model's parameters are not changed once it may have been checked or cloned; code that
+    /// builds a variant from a fresh [`Model::new`] (`crate::moving::MovingModel::new`) gives it
+    /// a new, empty cell.
     pub(crate) limit: Arc<OnceLock<(f64, Complex<f64>)>>,
 }
 

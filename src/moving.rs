@@ -881,6 +881,8 @@ impl MovingModel {
         let lateral = ModalTrack::without_vertical(track, op.offset, 0.5 * contact.head_height)?;
         model.mech = lateral.len();
         model.dynamics = Dynamics::Modal(lateral);
+        // Another model now: its own stability limit (see `Model::limit`).
+        model.limit = Default::default();
         Ok(MovingModel {
             model,
             modes,

@@ -5,9 +5,9 @@
 //! aarch64, scalar elsewhere) and [`Avx`] (x86_64 AVX2 with FMA, used only after runtime
 //! detection). Both round every lane exactly as scalar IEEE arithmetic would, so results do not
 //! depend on which implementation ran: `+`, `-` and `*` are single IEEE operations (never
-//! contracted into fused multiply-adds), and [`F4::mul_add`], the one fused operation, is the
-//! correctly rounded IEEE fusedMultiplyAdd in both (the FMA instruction, or `f64::mul_add` lane
-//! by lane), used only where a caller asks for it explicitly. The lane-wise comparisons, blends,
+//! contracted into fused multiply-adds), and [`F4::mul_add`] and [`Vector::fma`], the fused
+//! operations, are the correctly rounded IEEE fusedMultiplyAdd in both (the FMA instruction, or
+//! `f64::mul_add` lane by lane), used only where a caller asks for it explicitly. The lane-wise comparisons, blends,
 //! `abs` and `sqrt` (correctly rounded, IEEE 754) of the batched kernel are exact too, so a lane
 //! gives the bits of the scalar code that performs the same operations.
 //!

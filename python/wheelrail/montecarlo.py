@@ -9,7 +9,10 @@ Reproducibility: realisation ``i`` of ``seed`` has the phases
 ``random_phases(numpy.random.SeedSequence(seed).spawn(n)[i], K)``, i.e. numpy's independent child
 stream ``SeedSequence(seed, spawn_key=(i,))`` (:func:`realisation_seed`). A realisation depends
 on nothing else: not on ``n``, the worker count, the chunking or where it ran, so results are
-bit-identical between ``workers=1``, ``workers=2`` and any executor running this build.
+bit-identical between ``workers=1``, ``workers=2`` and any executor running this build; between
+machines whose CPUs have different vector extensions the band levels may differ by ~1e-13 dB (the
+band analysis takes the CPU's SIMD FFT; the roughness, the run and its statistics do not,
+``docs/ensemble.md``).
 
 The phases are drawn in Python, one vector per realisation in bulk per chunk (cheap); the
 roughness synthesis (one inverse real FFT per realisation), the RK4 run and the statistics run in

@@ -1,8 +1,8 @@
 //! Eight-lane f64 vectors for the batched kernel (`crate::batch`): a [`Pair`] of four-lane
 //! vectors (AVX2 or portable: two independent instruction streams per operation, which the
 //! processor overlaps) or one AVX-512 register ([`Avx512`]). Every operation is the scalar IEEE
-//! operation lane by lane in all of them (no fused multiply-adds), so a lane gives the same bits
-//! whichever type ran it.
+//! operation lane by lane in all of them (`+`, `-`, `*` never contracted; [`Vector::fma`] the
+//! correctly rounded fusedMultiplyAdd), so a lane gives the same bits whichever type ran it.
 //!
 //! Safety invariant: an [`Avx512`] method runs AVX-512F and AVX-512DQ instructions, so it may only
 //! be called where the CPU has both; `Pair<Avx>` runs AVX2 (the invariant of [`super::Avx`]). The

@@ -227,6 +227,13 @@ def main():
     ap.add_argument("--repeats", type=int, default=30)
     ap.add_argument("--ivp-span", type=float, default=0.0005, help="solve_ivp span, s")
     ap.add_argument("--wall", action="store_true", help="time wall clock, not thread CPU time")
+    ap.add_argument(
+        "--ghz",
+        type=float,
+        default=None,
+        help="core clock for the compute bound (default: /proc/cpuinfo's, the nominal clock; "
+        "a virtual machine's core may run faster)",
+    )
     args = ap.parse_args()
     global clock
     clock = time.perf_counter if args.wall else time.thread_time
@@ -319,7 +326,7 @@ def main():
     # The compute bound: one step's flops at 16 double flops per cycle (two 4-wide FMA units;
     # an FMA counted as two flops) and the reported clock.
     executed, useful, chunks, modes = step_flops(wr.TrackModel.paper())
-    mhz = cpu_mhz()
+    mhz = 1e3 * args.ghz if args.ghz else cpu_mhz()
     print(
         f"flops per step (modal, rigid wheel): {executed} executed ({chunks} chunks of 4 lanes "
         f"for {modes} modes), {useful} without the padding lanes"

@@ -222,7 +222,7 @@ fn lane_arg<S: Vector<BATCH>>(x: &Mech<S>, h: S, k: &Mech<S>) -> Mech<S> {
     // (Loops, not closures: see `ModalStep::advance_lanes`.)
     let mut z = *x;
     for j in 0..6 {
-        z[j] = h.fma(k[j], x[j]);
+        z[j] = h.mul_add(k[j], x[j]);
     }
     z
 }
@@ -634,7 +634,7 @@ impl Model {
             (f.fv[1], f.fl[1]) = (s2.fv, s2.fl);
             let k = self.lane_derivative(&zm, &s2);
             for j in 0..6 {
-                accm[j] = two.fma(k[j], accm[j]); // integrate::accumulate
+                accm[j] = two.mul_add(k[j], accm[j]); // integrate::accumulate
             }
             let zm = lane_arg(&xm, h2, &k);
             piece!(4);
@@ -646,7 +646,7 @@ impl Model {
             (f.fv[2], f.fl[2]) = (s3.fv, s3.fl);
             let k = self.lane_derivative(&zm, &s3);
             for j in 0..6 {
-                accm[j] = two.fma(k[j], accm[j]); // integrate::accumulate
+                accm[j] = two.mul_add(k[j], accm[j]); // integrate::accumulate
             }
             let zm = lane_arg(&xm, hdt, &k);
             piece!(7);
@@ -658,7 +658,7 @@ impl Model {
             (f.fv[3], f.fl[3]) = (s4.fv, s4.fl);
             let k = self.lane_derivative(&zm, &s4);
             for j in 0..6 {
-                xm[j] = h6.fma(accm[j] + k[j], xm[j]); // integrate::rk4_update
+                xm[j] = h6.mul_add(accm[j] + k[j], xm[j]); // integrate::rk4_update
             }
             piece!(10);
             const _: () = assert!(PASS_PIECES == 11);

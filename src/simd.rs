@@ -1,15 +1,15 @@
 //! f64 vectors for the modal track loops (four lanes: the modes of a chunk) and the batched kernel
 //! (`crate::batch`, eight lanes: the realisations of a batch, [`Pair`] and [`Avx512`]).
 //!
-//! Four lanes have two implementations of [`Vector`]`<4>` and [`F4`]: [`wide::f64x4`] (portable: SSE2 on x86_64, NEON on
-//! aarch64, scalar elsewhere) and [`Avx`] (x86_64 AVX2 with FMA, used only after runtime
-//! detection). Both round every lane exactly as scalar IEEE arithmetic would, so results do not
-//! depend on which implementation ran: `+`, `-` and `*` are single IEEE operations (never
-//! contracted into fused multiply-adds), and [`F4::mul_add`] and [`Vector::fma`], the fused
-//! operations, are the correctly rounded IEEE fusedMultiplyAdd in both (the FMA instruction, or
-//! `f64::mul_add` lane by lane), used only where a caller asks for it explicitly. The lane-wise comparisons, blends,
-//! `abs` and `sqrt` (correctly rounded, IEEE 754) of the batched kernel are exact too, so a lane
-//! gives the bits of the scalar code that performs the same operations.
+//! Four lanes have two implementations of [`Vector`]`<4>` and [`F4`]: [`wide::f64x4`] (portable:
+//! SSE2 on x86_64, NEON on aarch64, scalar elsewhere) and [`Avx`] (x86_64 AVX2 with FMA, used only
+//! after runtime detection). Both round every lane exactly as scalar IEEE arithmetic would, so
+//! results do not depend on which implementation ran: `+`, `-` and `*` are single IEEE operations
+//! (never contracted into fused multiply-adds), and [`Vector::mul_add`], the one fused operation,
+//! is the correctly rounded IEEE fusedMultiplyAdd in both (the FMA instruction, or `f64::mul_add`
+//! lane by lane), used only where a caller asks for it explicitly. The lane-wise comparisons,
+//! blends, `abs` and `sqrt` (correctly rounded, IEEE 754) of the batched kernel are exact too, so
+//! a lane gives the bits of the scalar code that performs the same operations.
 //!
 //! A mask is a vector whose lanes are all ones (true) or all zeros (false), as the AVX compare
 //! instructions produce; [`Vector::bits`] packs its lanes' signs into bits 0..N.
@@ -55,7 +55,7 @@ pub trait Vector<const N: usize>:
     /// Bit l set where lane l of the mask `self` is set (its sign bit).
     fn bits(self) -> u32;
     /// self * a + b with a single rounding per lane (IEEE fusedMultiplyAdd).
-    fn fma(self, a: Self, b: Self) -> Self;
+    fn mul_add(self, a: Self, b: Self) -> Self;
     /// The `N` values.
     #[inline(always)]
     fn to_array(self) -> [f64; N] {
@@ -69,8 +69,6 @@ pub trait Vector<const N: usize>:
 pub trait F4: Vector<4> {
     /// (l0 + l1) + (l2 + l3).
     fn hsum(self) -> f64;
-    /// self * a + b with a single rounding per lane (IEEE fusedMultiplyAdd).
-    fn mul_add(self, a: Self, b: Self) -> Self;
     /// The four horizontal sums [a.hsum(), b.hsum(), c.hsum(), d.hsum()], same rounding.
     #[inline(always)]
     fn hsum4(a: Self, b: Self, c: Self, d: Self) -> Self {
@@ -84,6 +82,9 @@ impl F4 for wide::f64x4 {
         let a = self.to_array();
         (a[0] + a[1]) + (a[2] + a[3])
     }
+}
+
+impl Vector<4> for wide::f64x4 {
     #[inline(always)]
     fn mul_add(self, a: Self, b: Self) -> Self {
         // Lane by lane: `wide`'s own mul_add rounds twice where the target has no FMA, and the
@@ -92,13 +93,6 @@ impl F4 for wide::f64x4 {
         wide::f64x4::from(std::array::from_fn::<f64, 4, _>(|i| {
             x[i].mul_add(a[i], b[i])
         }))
-    }
-}
-
-impl Vector<4> for wide::f64x4 {
-    #[inline(always)]
-    fn fma(self, a: Self, b: Self) -> Self {
-        F4::mul_add(self, a, b)
     }
     #[inline(always)]
     fn splat(x: f64) -> Self {
@@ -218,10 +212,6 @@ mod avx {
             (a[0] + a[1]) + (a[2] + a[3])
         }
         #[inline(always)]
-        fn mul_add(self, a: Avx, b: Avx) -> Avx {
-            unsafe { Avx(_mm256_fmadd_pd(self.0, a.0, b.0)) }
-        }
-        #[inline(always)]
         fn hsum4(a: Avx, b: Avx, c: Avx, d: Avx) -> Avx {
             // [a0+a1, b0+b1, a2+a3, b2+b3] and [c0+c1, d0+d1, c2+c3, d2+d3]; the low and high
             // halves then add pairwise: the (l0 + l1) + (l2 + l3) of `hsum` for each argument.
@@ -236,7 +226,7 @@ mod avx {
     }
     impl Vector<4> for Avx {
         #[inline(always)]
-        fn fma(self, a: Avx, b: Avx) -> Avx {
+        fn mul_add(self, a: Avx, b: Avx) -> Avx {
             unsafe { Avx(_mm256_fmadd_pd(self.0, a.0, b.0)) }
         }
         #[inline(always)]

@@ -473,7 +473,7 @@ impl WheelStep {
             S::splat(f.flw[3]),
         ];
         // Every product is fused with its sum (one rounding each, the same on every SIMD path:
-        // F4::mul_add): fusing halves the pass's operations (37 per chunk of four modes instead
+        // Vector::mul_add): fusing halves the pass's operations (37 per chunk of four modes instead
         // of 68). Two loops, the state update and then the output sums, so that each one's
         // values fit in the 16 vector registers: in one loop the compiler kept the nine sums in
         // memory, a chain of store-to-load forwarding through every chunk.

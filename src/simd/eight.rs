@@ -1,7 +1,7 @@
 //! Eight-lane f64 vectors for the batched kernel (`crate::batch`): a [`Pair`] of four-lane
 //! vectors (AVX2 or portable: two independent instruction streams per operation, which the
 //! processor overlaps) or one AVX-512 register ([`Avx512`]). Every operation is the scalar IEEE
-//! operation lane by lane in all of them (`+`, `-`, `*` never contracted; [`Vector::fma`] the
+//! operation lane by lane in all of them (`+`, `-`, `*` never contracted; [`Vector::mul_add`] the
 //! correctly rounded fusedMultiplyAdd), so a lane gives the same bits whichever type ran it.
 //!
 //! Safety invariant: an [`Avx512`] method runs AVX-512F and AVX-512DQ instructions, so it may only
@@ -63,8 +63,8 @@ fn halves(x: &[f64; 8]) -> (&[f64; 4], &[f64; 4]) {
 
 impl<T: Vector<4>> Vector<8> for Pair<T> {
     #[inline(always)]
-    fn fma(self, a: Self, b: Self) -> Self {
-        Pair(self.0.fma(a.0, b.0), self.1.fma(a.1, b.1))
+    fn mul_add(self, a: Self, b: Self) -> Self {
+        Pair(self.0.mul_add(a.0, b.0), self.1.mul_add(a.1, b.1))
     }
     #[inline(always)]
     fn splat(x: f64) -> Self {
@@ -173,7 +173,7 @@ mod avx512 {
 
     impl Vector<8> for Avx512 {
         #[inline(always)]
-        fn fma(self, a: Avx512, b: Avx512) -> Avx512 {
+        fn mul_add(self, a: Avx512, b: Avx512) -> Avx512 {
             unsafe { Avx512(_mm512_fmadd_pd(self.0, a.0, b.0)) }
         }
         #[inline(always)]

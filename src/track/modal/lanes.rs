@@ -232,19 +232,23 @@ impl ModalStep {
                 let (rr, ri) = (S::splat(m.rr), S::splat(m.ri));
                 // `ModalStep::advance`'s fused multiply-adds in its order; the scalar pass's
                 // products are (coefficient * input): the same IEEE product.
-                let gu = S::splat(m.gr[3]).fma(
+                let gu = S::splat(m.gr[3]).mul_add(
                     e[3],
-                    S::splat(m.gr[2])
-                        .fma(e[2], S::splat(m.gr[1]).fma(e[1], S::splat(m.gr[0]) * e[0])),
+                    S::splat(m.gr[2]).mul_add(
+                        e[2],
+                        S::splat(m.gr[1]).mul_add(e[1], S::splat(m.gr[0]) * e[0]),
+                    ),
                 );
-                let gw = S::splat(m.gi[2])
-                    .fma(e[2], S::splat(m.gi[1]).fma(e[1], S::splat(m.gi[0]) * e[0]));
-                let nu = rr.fma(u, S::splat(m.nri).fma(v, gu));
-                let nv = ri.fma(u, rr.fma(v, gw));
+                let gw = S::splat(m.gi[2]).mul_add(
+                    e[2],
+                    S::splat(m.gi[1]).mul_add(e[1], S::splat(m.gi[0]) * e[0]),
+                );
+                let nu = rr.mul_add(u, S::splat(m.nri).mul_add(v, gu));
+                let nv = ri.mul_add(u, rr.mul_add(v, gw));
                 nu.store(&mut x[m.u]);
                 nv.store(&mut x[m.v]);
                 for k in 0..4 {
-                    acc[k] = S::splat(m.du[k]).fma(nu, S::splat(m.dv[k]).fma(nv, acc[k]));
+                    acc[k] = S::splat(m.du[k]).mul_add(nu, S::splat(m.dv[k]).mul_add(nv, acc[k]));
                 }
             }
             for k in 0..4 {
@@ -284,16 +288,18 @@ impl ModalStep {
     ) -> LaneOutputs<S> {
         let mut out = *d;
         for j in 0..4 {
-            out.theta =
-                S::splat(self.btl[j]).fma(f.fl[j], S::splat(self.btv[j]).fma(f.fv[j], out.theta));
+            out.theta = S::splat(self.btl[j])
+                .mul_add(f.fl[j], S::splat(self.btv[j]).mul_add(f.fv[j], out.theta));
         }
         // Stage k of the scalar `next`'s vectors: (D + (T_0 + T_1)) + (T_2 + T_3),
         // T_j = B_lj f_lj + B_vj f_vj (the scalar `next`'s fused multiply-add).
         for k in 0..4 {
             let (mut tx, mut ty) = ([out.x[k]; 4], [out.y[k]; 4]);
             for j in 0..4 {
-                tx[j] = S::splat(self.bxl[j][k]).fma(f.fl[j], S::splat(self.bxv[j][k]) * f.fv[j]);
-                ty[j] = S::splat(self.byl[j][k]).fma(f.fl[j], S::splat(self.byv[j][k]) * f.fv[j]);
+                tx[j] =
+                    S::splat(self.bxl[j][k]).mul_add(f.fl[j], S::splat(self.bxv[j][k]) * f.fv[j]);
+                ty[j] =
+                    S::splat(self.byl[j][k]).mul_add(f.fl[j], S::splat(self.byv[j][k]) * f.fv[j]);
             }
             out.x[k] = (d.x[k] + (tx[0] + tx[1])) + (tx[2] + tx[3]);
             out.y[k] = (d.y[k] + (ty[0] + ty[1])) + (ty[2] + ty[3]);
@@ -312,8 +318,8 @@ impl ModalStep {
         let (mut xr, mut yr) = (y.x[k], y.y[k]);
         for j in 0..k {
             let a = &self.a[k][j];
-            xr = S::splat(a[1]).fma(f.fl[j], S::splat(a[0]).fma(f.fv[j], xr));
-            yr = S::splat(a[3]).fma(f.fl[j], S::splat(a[2]).fma(f.fv[j], yr));
+            xr = S::splat(a[1]).mul_add(f.fl[j], S::splat(a[0]).mul_add(f.fv[j], xr));
+            yr = S::splat(a[3]).mul_add(f.fl[j], S::splat(a[2]).mul_add(f.fv[j], yr));
         }
         (xr, yr)
     }

@@ -556,10 +556,20 @@ def simulate(
         every=every,
         settle=settle_index(settle, dt) if dt > 0.0 else 0,
     )
-    statistics = out.pop("statistics")  # None for a full recording (computed on demand)
+    time = np.arange(0, r.size, every, dtype=np.float64) * dt
+    return _result(out, time, r, dt, every, settle, args, track, wheel, contact)
+
+
+def _result(
+    out, time, r, dt, every, settle, args, track, wheel, contact, **extra
+) -> SimulationResult:
+    """The :class:`SimulationResult` of a kernel run: its output dict ``out`` (the kept series
+    and the statistics, None for a full recording, computed on demand), the kept samples'
+    ``time``, the roughness ``r`` and the run's parameters; ``extra`` are further fields."""
+    statistics = out.pop("statistics")
     series = {name: out.get(name) for name in OUTPUTS}
     return SimulationResult(
-        time=np.arange(0, r.size, every, dtype=np.float64) * dt,
+        time=time,
         roughness=r[::every].copy(),
         **series,
         every=every,
@@ -573,6 +583,7 @@ def simulate(
         wheel=wheel,
         contact=contact,
         _statistics=statistics,
+        **extra,
     )
 
 
@@ -614,26 +625,20 @@ def _simulate_discrete(
         every=every,
         settle=settle_index(settle, dt) if dt > 0.0 else 0,
     )
-    statistics = out.pop("statistics")
-    series = {name: out.get(name) for name in OUTPUTS}
-    time = np.arange(0, r.size, every, dtype=np.float64) * dt
     origin = float(track.sleeper_positions[track.central_bay])
-    return SimulationResult(
-        time=time,
-        roughness=r[::every].copy(),
-        **series,
-        every=every,
-        settle=settle,
-        dt=dt,
-        load=args["load"],
-        offset=args["offset"],
-        speed=args["speed"],
-        lateral=args["lateral"],
-        track=track,
-        wheel=wheel,
-        contact=contact,
+    time = np.arange(0, r.size, every, dtype=np.float64) * dt
+    return _result(
+        out,
+        time,
+        r,
+        dt,
+        every,
+        settle,
+        args,
+        track,
+        wheel,
+        contact,
         contact_position=(s0 - origin) + path_speed * time,
-        _statistics=statistics,
     )
 
 

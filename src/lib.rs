@@ -15,6 +15,8 @@
 //! (e.g. AVX available wherever an AVX vector exists) are the kernel's to keep.
 
 pub mod batch;
+#[cfg_attr(not(feature = "python"), allow(dead_code))]
+pub(crate) mod cache;
 pub mod contact;
 pub(crate) mod eig;
 pub mod ensemble;

@@ -12,6 +12,7 @@ use pyo3::exceptions::PyMemoryError;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 
+use crate::cache::Slot;
 use crate::contact::{Contact, CreepLaw};
 use crate::ensemble::{Channel, Ensemble, EnsembleConfig, EnsembleWorkspace, Window, BAND_OUTPUTS};
 use crate::error::{try_filled, try_with_capacity, Error};
@@ -24,7 +25,6 @@ use crate::tf::TransferFunction;
 use crate::track::{Realisation, TrackModel};
 use crate::wheel::WheelModes;
 use num_complex::Complex64;
-use std::sync::{Mutex, PoisonError};
 
 pyo3::create_exception!(
     wheelrail,
@@ -340,15 +340,13 @@ impl Params {
     /// ~0.11 ms (2 % of a paper-case run). A clone of the cached model is exactly the model
     /// `Model::new` builds again (the construction is deterministic).
     fn model_cached(&self) -> Result<Model, Error> {
-        static LAST: Mutex<Option<(Vec<u64>, Model)>> = Mutex::new(None);
+        static LAST: Slot<(Vec<u64>, Model)> = Slot::new();
         let key = self.key();
-        if let Some((k, m)) = LAST.lock().unwrap_or_else(PoisonError::into_inner).as_ref() {
-            if *k == key {
-                return Ok(m.clone());
-            }
+        if let Some(m) = LAST.peek(|(k, m)| (*k == key).then(|| m.clone())) {
+            return Ok(m);
         }
         let model = self.model()?;
-        *LAST.lock().unwrap_or_else(PoisonError::into_inner) = Some((key, model.clone()));
+        LAST.put((key, model.clone()));
         Ok(model)
     }
 }
@@ -728,14 +726,15 @@ fn ensemble_key(params: &Params, cfg: &EnsembleConfig) -> Vec<u64> {
 /// check) and allocating and faulting in ~20 MB of workspace per thread cost ~30 ms a call,
 /// ~2 ms per realisation at 16 realisations per chunk. One configuration is kept (the memory of
 /// its workspaces stays allocated until a call with another configuration replaces it); a call
-/// made while another runs builds its own.
+/// made while another runs builds its own, and so does a call that finds the slot busy
+/// (`crate::cache::Slot` never waits: a forked process may have inherited its lock held).
 struct EnsembleCache {
     key: Vec<u64>,
     ens: Ensemble,
     spare: Vec<EnsembleWorkspace>,
 }
 
-static ENSEMBLE: Mutex<Option<EnsembleCache>> = Mutex::new(None);
+static ENSEMBLE: Slot<EnsembleCache> = Slot::new();
 
 /// Run a batch of ensemble realisations (see `wheelrail.ensemble`): one per row of `phases`.
 ///
@@ -811,19 +810,14 @@ fn ensemble<'py>(
     let (outcomes, bands) = py
         .detach(move || -> Result<_, Error> {
             let key = ensemble_key(&params, &cfg);
-            let cached = ENSEMBLE
-                .lock()
-                .unwrap_or_else(PoisonError::into_inner)
-                .take()
-                .filter(|c| c.key == key);
+            let cached = ENSEMBLE.take_if(|c| c.key == key);
             let (ens, mut spare) = match cached {
                 Some(c) => (c.ens, c.spare),
                 None => (Ensemble::new(params.model()?, cfg)?, Vec::new()),
             };
             let bands = ens.bands();
             let out = ens.run_batch_in(&phases, workers, &mut spare);
-            *ENSEMBLE.lock().unwrap_or_else(PoisonError::into_inner) =
-                Some(EnsembleCache { key, ens, spare });
+            ENSEMBLE.put(EnsembleCache { key, ens, spare });
             Ok((out?, bands))
         })
         .map_err(to_py)?;

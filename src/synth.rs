@@ -158,7 +158,8 @@ impl Synthesiser {
         }
         // The unnormalised inverse real FFT gives x_i = Z_0 + 2 Re sum_k Z_k e^(2 pi i k i / n)
         // (no Nyquist line: K < n/2), so Z_k = a_k e^(i phi_k) / 2.
-        self.spectrum.fill(Complex64::new(0.0, 0.0));
+        // Only Z_1 ..= Z_K are ever written: the rest of the spectrum keeps the zeros it was
+        // allocated with.
         for ((z, &a), &phi) in self.spectrum[1..=self.lines]
             .iter_mut()
             .zip(amplitudes)
@@ -171,10 +172,24 @@ impl Synthesiser {
         if self.n.is_multiple_of(2) {
             // The even/odd split (module docs).
             let m = self.n / 2;
-            for (k, (z, w)) in self.buffer.iter_mut().zip(self.twiddles.iter()).enumerate() {
+            // Bins k with X_k = X_(M-k) = 0 (lines < k < M - lines) give E + i O = +0 exactly
+            // (every product and sum of the formula is +-0, and the last two sums +0), so they
+            // are written as zeros and only the two ends are computed (an ensemble's lines fill
+            // a few percent of the bins).
+            let (lo, hi) = (
+                self.lines + 1,
+                m.saturating_sub(self.lines).max(self.lines + 1),
+            );
+            let split = |k: usize| {
                 let (a, b) = (x[k], x[m - k].conj());
-                let (e, o) = (a + b, (a - b) * w);
-                *z = Complex64::new(e.re - o.im, e.im + o.re); // E + i O
+                let (e, o) = (a + b, (a - b) * self.twiddles[k]);
+                Complex64::new(e.re - o.im, e.im + o.re) // E + i O
+            };
+            for k in (0..lo.min(m)).chain(hi..m) {
+                self.buffer[k] = split(k);
+            }
+            if lo < hi {
+                self.buffer[lo..hi].fill(Complex64::new(0.0, 0.0));
             }
             self.plan
                 .process_with_scratch(&mut self.buffer, &mut self.scratch);
@@ -250,6 +265,10 @@ mod tests {
             (2018, 1000),
             (8, 3),
             (3, 1),
+            // Sparse lines, as an ensemble's (1124 of 50,000 bins): zero bins between the ends.
+            (64, 5),
+            (1000, 30),
+            (20000, 300),
         ] {
             let mut st = 42 + n as u64;
             let a: Vec<f64> = (0..lines).map(|_| 1e-5 * uniform(&mut st)).collect();
@@ -267,6 +286,43 @@ mod tests {
                     "n = {n}, i = {i}: {g} vs {want}"
                 );
             }
+        }
+    }
+
+    #[test]
+    fn zero_bins_are_the_split_formulas_bits() {
+        // The even/odd split of every bin, as `period` wrote it before the zero bins between the
+        // two ends were filled in directly: the same FFT input bits, so the same period.
+        let (n, lines) = (4000, 37);
+        let mut st = 7;
+        let a: Vec<f64> = (0..lines).map(|_| 1e-5 * uniform(&mut st)).collect();
+        let p: Vec<f64> = (0..lines)
+            .map(|_| PI * (2.0 * uniform(&mut st) - 1.0))
+            .collect();
+        let mut s = Synthesiser::new(n, lines).unwrap();
+        let got = s.period(&a, &p).unwrap().to_vec();
+        let m = n / 2;
+        let mut x = vec![Complex64::new(0.0, 0.0); m + 1];
+        for (k, (a, p)) in a.iter().zip(&p).enumerate() {
+            let (sn, c) = p.sin_cos();
+            x[k + 1] = Complex64::new(0.5 * a * c, 0.5 * a * sn);
+        }
+        let mut buffer: Vec<Complex64> = (0..m)
+            .map(|k| {
+                let (a, b) = (x[k], x[m - k].conj());
+                let (e, o) = (a + b, (a - b) * s.twiddles[k]);
+                Complex64::new(e.re - o.im, e.im + o.re)
+            })
+            .collect();
+        s.plan.process(&mut buffer);
+        for (i, z) in buffer.iter().enumerate() {
+            assert_eq!(got[2 * i].to_bits(), z.re.to_bits(), "sample {}", 2 * i);
+            assert_eq!(
+                got[2 * i + 1].to_bits(),
+                z.im.to_bits(),
+                "sample {}",
+                2 * i + 1
+            );
         }
     }
 

@@ -298,23 +298,21 @@ impl Model {
                 return Ok(out);
             }
         };
-        // Interleave the roughness; padding and invalid lanes get zero roughness. (Every lane of
-        // every sample is written: the buffer is kept from run to run, not cleared.)
+        // Interleave the roughness, sample by sample (each row written once, the lanes read in
+        // step); padding and invalid lanes get zero roughness. (Every lane of every sample is
+        // written: the buffer is kept from run to run, not cleared.)
         ws.rough.resize(n, [0.0; BATCH]);
         let mut live = 0;
+        let mut src: [&[f64]; BATCH] = [&[]; BATCH];
         for l in 0..BATCH {
-            match (roughness.get(l), out.get(l)) {
-                (Some(r), Some(Ok(()))) => {
-                    live |= 1 << l;
-                    for (v, x) in ws.rough.iter_mut().zip(r.iter()) {
-                        v[l] = *x;
-                    }
-                }
-                _ => {
-                    for v in ws.rough.iter_mut() {
-                        v[l] = 0.0;
-                    }
-                }
+            if let (Some(r), Some(Ok(()))) = (roughness.get(l), out.get(l)) {
+                live |= 1 << l;
+                src[l] = &r[..n];
+            }
+        }
+        for (i, row) in ws.rough.iter_mut().enumerate() {
+            for (v, r) in row.iter_mut().zip(&src) {
+                *v = r.get(i).copied().unwrap_or(0.0);
             }
         }
         if live == 0 {

@@ -238,6 +238,16 @@ mod tests {
         (*state >> 11) as f64 / (1u64 << 53) as f64
     }
 
+    /// Amplitudes uniform in [0, 1e-5) m and phases uniform in [-pi, pi) for `lines` lines.
+    fn random_lines(lines: usize, seed: u64) -> (Vec<f64>, Vec<f64>) {
+        let mut st = seed;
+        let a: Vec<f64> = (0..lines).map(|_| 1e-5 * uniform(&mut st)).collect();
+        let p: Vec<f64> = (0..lines)
+            .map(|_| PI * (2.0 * uniform(&mut st) - 1.0))
+            .collect();
+        (a, p)
+    }
+
     fn direct(amplitudes: &[f64], phases: &[f64], n: usize, i: usize) -> f64 {
         amplitudes
             .iter()
@@ -270,11 +280,7 @@ mod tests {
             (1000, 30),
             (20000, 300),
         ] {
-            let mut st = 42 + n as u64;
-            let a: Vec<f64> = (0..lines).map(|_| 1e-5 * uniform(&mut st)).collect();
-            let p: Vec<f64> = (0..lines)
-                .map(|_| PI * (2.0 * uniform(&mut st) - 1.0))
-                .collect();
+            let (a, p) = random_lines(lines, 42 + n as u64);
             let mut s = Synthesiser::new(n, lines).unwrap();
             let got = s.period(&a, &p).unwrap().to_vec();
             let scale: f64 = a.iter().sum();
@@ -294,11 +300,7 @@ mod tests {
         // The even/odd split of every bin, as `period` wrote it before the zero bins between the
         // two ends were filled in directly: the same FFT input bits, so the same period.
         let (n, lines) = (4000, 37);
-        let mut st = 7;
-        let a: Vec<f64> = (0..lines).map(|_| 1e-5 * uniform(&mut st)).collect();
-        let p: Vec<f64> = (0..lines)
-            .map(|_| PI * (2.0 * uniform(&mut st) - 1.0))
-            .collect();
+        let (a, p) = random_lines(lines, 7);
         let mut s = Synthesiser::new(n, lines).unwrap();
         let got = s.period(&a, &p).unwrap().to_vec();
         let m = n / 2;

@@ -139,8 +139,8 @@ fn flexible_wheel(c: &mut Criterion) {
 }
 
 /// The batched kernel (BATCH = 8 realisations in SIMD lanes, `Model::run_batch`) against BATCH
-/// scalar runs of the same roughness, statistics only; the throughput is per realisation-step, so the
-/// two lines' ns/element compare directly.
+/// scalar runs of the same roughness, statistics only; the throughput is per realisation-step, so
+/// the two lines' ns/element compare directly.
 fn batched(c: &mut Criterion) {
     let dt = 2e-6;
     let n = 55_001;

@@ -307,7 +307,7 @@ impl Model {
         for l in 0..BATCH {
             if let (Some(r), Some(Ok(()))) = (roughness.get(l), out.get(l)) {
                 live |= 1 << l;
-                src[l] = &r[..n];
+                src[l] = r; // n samples, checked above
             }
         }
         for (i, row) in ws.rough.iter_mut().enumerate() {

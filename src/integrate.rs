@@ -724,9 +724,9 @@ impl Model {
 
     /// Run the step loop compiled for the widest SIMD the CPU offers. The loop is the same code
     /// either way; AVX2 only widens the vectors, and the FMA it is compiled with runs only the
-    /// explicit fused multiply-adds (`Vector::mul_add`, `Vector::mul_add`, `f64::mul_add`: the passes, the
-    /// stage outputs, the wheel and small-mass stage arguments; docs/model.md, "Fused
-    /// multiply-adds"), which the portable path computes as the correctly rounded library fma;
+    /// explicit fused multiply-adds (`Vector::mul_add` and `f64::mul_add`: the passes, the stage
+    /// outputs, the wheel and small-mass stage arguments; docs/model.md, "Fused multiply-adds"),
+    /// which the portable path computes as the correctly rounded library fma;
     /// no other product and sum is fused, so every result is bit-identical to the baseline SSE2
     /// build.
     #[allow(clippy::too_many_arguments)]

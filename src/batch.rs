@@ -588,9 +588,12 @@ impl Model {
         let rest = LaneForces::<S>::constant(self.load);
         // Lanes failed in this step, reset at its end.
         let mut failed = 0u32;
+        // The pass's accumulators, zeroed once: every column overwrites its own sums each step
+        // and the sums of no column stay +0 (see `ModalStep::lane_sums`), so each step sees what
+        // freshly zeroed sums would give, without clearing 3 KB per step.
+        let mut sums = step.lane_sums::<S>();
         for i in 0..steps {
             let pass = i > 0;
-            let mut sums = step.lane_sums::<S>();
             let e = step.lane_inputs(&prev);
             // Piece p of the pass advancing the track from the previous step (see PASS_PIECES).
             macro_rules! piece {
@@ -696,7 +699,6 @@ impl Model {
             }
         }
         if steps > 0 {
-            let mut sums = step.lane_sums::<S>();
             let e = step.lane_inputs(&prev);
             for piece in 0..PASS_PIECES {
                 ModalStep::advance_lanes::<S>(&lp, xt, piece, &e, &mut sums);

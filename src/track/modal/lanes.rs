@@ -90,8 +90,9 @@ impl<S: Vector<BATCH>> LaneForces<S> {
 /// `cargo bench --bench batch`.)
 pub(crate) const PASS_PIECES: usize = 11;
 
-/// The accumulators of [`ModalStep::advance_lanes`]: [signal][stage][mode lane].
-pub(crate) type LaneSums<S> = [[[S; LANES]; 4]; 3];
+/// The accumulators of [`ModalStep::advance_lanes`]: [signal * LANES + mode lane][stage] (a
+/// column's four sums side by side, so that it stores them with one index).
+pub(crate) type LaneSums<S> = [[S; 4]; 3 * LANES];
 
 /// One mode of [`LanePass`]: its coefficients (those of its lane of a [`super::StepChunk`]),
 /// where its u and v are in the state, and its block's input.
@@ -113,8 +114,8 @@ struct LaneMode {
 /// adds to accumulator lane `lane` of `signal`, in its order.
 #[derive(Debug, Clone, Copy)]
 struct Column {
-    signal: usize,
-    lane: usize,
+    /// Where its sums are in [`LaneSums`]: signal * LANES + mode lane.
+    slot: usize,
     start: usize,
     end: usize,
 }
@@ -144,10 +145,12 @@ impl ModalStep {
         [f.fv, f.fl, ft]
     }
 
-    /// Zeroed accumulators for [`ModalStep::advance_lanes`].
+    /// Zeroed accumulators for [`ModalStep::advance_lanes`]. A column writes its four sums (it
+    /// does not add to them) and no two columns share a (signal, mode lane), so one zeroed set
+    /// serves a whole run: each step overwrites the sums of every column, and the others stay +0.
     #[inline(always)]
     pub(crate) fn lane_sums<S: Vector<BATCH>>(&self) -> LaneSums<S> {
-        [[[S::splat(0.0); LANES]; 4]; 3]
+        [[S::splat(0.0); 4]; 3 * LANES]
     }
 
     /// The batched pass's table for this step ([`LanePass`]; built once per run).
@@ -184,8 +187,7 @@ impl ModalStep {
                 }
                 if modes.len() > start {
                     columns.push(Column {
-                        signal,
-                        lane,
+                        slot: signal * LANES + lane,
                         start,
                         end: modes.len(),
                     });
@@ -251,9 +253,7 @@ impl ModalStep {
                     acc[k] = S::splat(m.du[k]).mul_add(nu, S::splat(m.dv[k]).mul_add(nv, acc[k]));
                 }
             }
-            for k in 0..4 {
-                sums[col.signal][k][col.lane] = acc[k];
-            }
+            sums[col.slot] = acc;
         }
     }
 
@@ -267,11 +267,12 @@ impl ModalStep {
             y: [zero; 4],
             theta: zero,
         };
+        let (xc, rest) = sums.split_at(LANES);
+        let (yc, th) = rest.split_at(LANES);
         for k in 0..4 {
-            let [xc, yc, th] = &sums;
-            let th = (th[k][0] + th[k][1]) + (th[k][2] + th[k][3]);
-            out.x[k] = ((xc[k][0] + xc[k][1]) + (xc[k][2] + xc[k][3])) + delta * th; // eq. (9)
-            out.y[k] = ((yc[k][0] + yc[k][1]) + (yc[k][2] + yc[k][3])) + half_h * th;
+            let th = (th[0][k] + th[1][k]) + (th[2][k] + th[3][k]);
+            out.x[k] = ((xc[0][k] + xc[1][k]) + (xc[2][k] + xc[3][k])) + delta * th; // eq. (9)
+            out.y[k] = ((yc[0][k] + yc[1][k]) + (yc[2][k] + yc[3][k])) + half_h * th;
             if k == 0 {
                 out.theta = th;
             }
@@ -286,25 +287,27 @@ impl ModalStep {
         d: &LaneOutputs<S>,
         f: &LaneForces<S>,
     ) -> LaneOutputs<S> {
-        let mut out = *d;
+        // Built field by field: a copy of `*d` (576 bytes with eight lanes) is a memcpy call.
+        let mut theta = d.theta;
         for j in 0..4 {
-            out.theta = S::splat(self.btl[j])
-                .mul_add(f.fl[j], S::splat(self.btv[j]).mul_add(f.fv[j], out.theta));
+            theta = S::splat(self.btl[j])
+                .mul_add(f.fl[j], S::splat(self.btv[j]).mul_add(f.fv[j], theta));
         }
+        let (mut x, mut y) = (d.x, d.y);
         // Stage k of the scalar `next`'s vectors: (D + (T_0 + T_1)) + (T_2 + T_3),
         // T_j = B_lj f_lj + B_vj f_vj (the scalar `next`'s fused multiply-add).
         for k in 0..4 {
-            let (mut tx, mut ty) = ([out.x[k]; 4], [out.y[k]; 4]);
+            let (mut tx, mut ty) = ([d.x[k]; 4], [d.y[k]; 4]);
             for j in 0..4 {
                 tx[j] =
                     S::splat(self.bxl[j][k]).mul_add(f.fl[j], S::splat(self.bxv[j][k]) * f.fv[j]);
                 ty[j] =
                     S::splat(self.byl[j][k]).mul_add(f.fl[j], S::splat(self.byv[j][k]) * f.fv[j]);
             }
-            out.x[k] = (d.x[k] + (tx[0] + tx[1])) + (tx[2] + tx[3]);
-            out.y[k] = (d.y[k] + (ty[0] + ty[1])) + (ty[2] + ty[3]);
+            x[k] = (d.x[k] + (tx[0] + tx[1])) + (tx[2] + tx[3]);
+            y[k] = (d.y[k] + (ty[0] + ty[1])) + (ty[2] + ty[3]);
         }
-        out
+        LaneOutputs { x, y, theta }
     }
 
     /// [`ModalStep::stage_outputs`] per lane.

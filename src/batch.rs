@@ -33,7 +33,7 @@ use crate::error::{positive, Error, Result};
 use crate::integrate::{validate_input, Observer, RunOptions, Workspace};
 use crate::model::{Dynamics, Model, Sample, VM, VXW, VYW, XW, YM, YW};
 use crate::simd::{Pair, Vector};
-use crate::statistics::{Statistics, Summary, Windowed};
+use crate::statistics::{LaneStatistics, Summary};
 pub use crate::track::BATCH;
 use crate::track::{LaneForces, LaneOutputs, ModalStep, PASS_PIECES};
 
@@ -168,12 +168,20 @@ impl BatchWorkspace {
     }
 }
 
-/// An observer that keeps nothing (for [`Windowed`] statistics alone).
-struct Discard;
+/// The statistics of every lane over the samples `i >= start`: [`crate::statistics::Windowed`]
+/// of a batch, keeping no series.
+struct LaneWindowed {
+    start: usize,
+    stats: LaneStatistics<BATCH>,
+}
 
-impl Observer for Discard {
+impl BatchObserver for LaneWindowed {
     #[inline(always)]
-    fn observe(&mut self, _i: usize, _s: &Sample) {}
+    fn observe(&mut self, i: usize, s: &Samples, live: u32) {
+        if i >= self.start {
+            self.stats.push(&s.fv, &s.fl, &s.yw, live);
+        }
+    }
 }
 
 /// Lane `l` of one [`Samples`] sent to a [`BatchObserver`]: a scalar run seen as one lane.
@@ -343,18 +351,17 @@ impl Model {
         let mut out = Vec::with_capacity(roughness.len());
         let mut opts = opts.clone();
         for lanes in roughness.chunks(BATCH) {
-            let mut obs: [Windowed<Discard>; BATCH] = std::array::from_fn(|_| Windowed {
+            let mut obs = LaneWindowed {
                 start: settle,
-                stats: Statistics::new(self.load),
-                inner: Discard,
-            });
+                stats: LaneStatistics::new(self.load),
+            };
             let res = self.run_batch(lanes, dt, &opts, &mut ws, &mut obs)?;
             // dt is checked once.
             opts.check_step = false;
             out.extend(
                 res.into_iter()
-                    .zip(&obs)
-                    .map(|(r, o)| r.map(|()| o.stats.summary())),
+                    .enumerate()
+                    .map(|(l, r)| r.map(|()| obs.stats.summary(l))),
             );
         }
         Ok(out)

@@ -26,12 +26,12 @@ use std::sync::{Arc, Mutex, PoisonError};
 use num_complex::Complex64;
 use rustfft::{Fft, FftPlanner, FftPlannerScalar};
 
-use crate::batch::{BatchWorkspace, BATCH};
+use crate::batch::{BatchObserver, BatchWorkspace, Samples, BATCH};
 use crate::error::{positive, probe, try_filled, try_with_capacity, Error, Result};
 use crate::integrate::{Observer, RunOptions, Workspace};
 use crate::model::{Model, Sample};
-use crate::statistics::Statistics;
 pub use crate::statistics::Summary;
+use crate::statistics::{LaneStatistics, Statistics};
 use crate::synth::Synthesiser;
 
 /// The outputs analysed in bands, in the order of [`Outcome::band_levels`].
@@ -664,6 +664,73 @@ impl Observer for Recorder<'_> {
     }
 }
 
+/// Samples staged per block by [`LanesRecorder`].
+const BLOCK: usize = 8;
+
+/// Records a batch of runs: for each lane what [`Recorder`] records of its run alone. The lanes'
+/// statistics are accumulated side by side ([`LaneStatistics`]), and the four analysed outputs
+/// are staged [`BLOCK`] samples at a time in a small block (interleaved, as the batch delivers
+/// them) and copied to each live lane's windows a block at a time: eight lanes' windows written
+/// sample by sample cost more than the statistics (32 indexed stores per step, each with its
+/// bounds check and its buffer reloaded).
+///
+/// A lane's samples are written only while its bit is set in `live`, so a batch that runs its
+/// realisations one after the other (each seen as one lane) records each in its own lane.
+struct LanesRecorder<'a> {
+    start: usize,
+    stats: LaneStatistics<BATCH>,
+    /// The staged samples: [output][sample in block][lane], outputs in `BAND_OUTPUTS`' order.
+    block: [[[f64; BATCH]; BLOCK]; 4],
+    /// Samples in the window (`samples - start`): the last one flushes a part-filled block.
+    len: usize,
+    window: &'a mut [[Vec<f64>; 4]; BATCH],
+    keep: &'a [Channel],
+    kept: [&'a mut [Vec<f64>]; BATCH],
+}
+
+impl LanesRecorder<'_> {
+    /// Copy samples `j0 .. j0 + n` of the window from the block to the lanes in `live`.
+    #[inline(always)]
+    fn flush(&mut self, j0: usize, n: usize, live: u32) {
+        for (l, window) in self.window.iter_mut().enumerate() {
+            if live & (1 << l) == 0 {
+                continue;
+            }
+            for (series, block) in window.iter_mut().zip(&self.block) {
+                for (x, row) in series[j0..j0 + n].iter_mut().zip(block) {
+                    *x = row[l];
+                }
+            }
+        }
+    }
+}
+
+impl BatchObserver for LanesRecorder<'_> {
+    #[inline(always)]
+    fn observe(&mut self, i: usize, s: &Samples, live: u32) {
+        if !self.keep.is_empty() {
+            for (l, kept) in self.kept.iter_mut().enumerate() {
+                if live & (1 << l) != 0 {
+                    let smp = s.lane(l);
+                    for (c, buf) in self.keep.iter().zip(kept.iter_mut()) {
+                        buf[i] = c.value(&smp);
+                    }
+                }
+            }
+        }
+        if i >= self.start {
+            let j = i - self.start;
+            self.stats.push(&s.fv, &s.fl, &s.yw, live);
+            let b = j % BLOCK;
+            let [fv, fl, xr, yr] = &mut self.block;
+            (fv[b], fl[b], xr[b], yr[b]) = (s.fv, s.fl, s.xr, s.yr);
+            if b + 1 == BLOCK || j + 1 == self.len {
+                self.flush(j - b, b + 1, live);
+            }
+        }
+    }
+}
+
 /// A validated ensemble: the model, the roughness line spectrum and the analysis.
 #[derive(Debug, Clone)]
 pub struct Ensemble {
@@ -859,20 +926,24 @@ impl Ensemble {
             let rough: Vec<&[f64]> = roughness[..run.len()].iter().map(Vec::as_slice).collect();
             let (res, summaries) = {
                 let mut ks = kept.iter_mut();
-                let mut recorder = |w| Recorder {
+                let mut rec = LanesRecorder {
                     start: cfg.settle,
-                    stats: Statistics::new(self.model.load),
-                    window: w,
+                    stats: LaneStatistics::new(self.model.load),
+                    block: [[[0.0; BATCH]; BLOCK]; 4],
+                    len: cfg.samples - cfg.settle,
+                    window,
                     keep: &cfg.keep,
-                    kept: ks.next().map_or(&mut [][..], |k| k.as_mut_slice()),
+                    kept: std::array::from_fn(|_| {
+                        ks.next().map_or(&mut [][..], |k| k.as_mut_slice())
+                    }),
                 };
-                let mut ws = window.iter_mut();
-                let mut recs: [Recorder; BATCH] =
-                    std::array::from_fn(|_| recorder(ws.next().expect("BATCH windows")));
                 let res = self
                     .model
-                    .run_batch(&rough, cfg.dt, &cfg.run, batch, &mut recs);
-                (res, recs.each_ref().map(|r| r.stats.summary()))
+                    .run_batch(&rough, cfg.dt, &cfg.run, batch, &mut rec);
+                (
+                    res,
+                    std::array::from_fn::<_, BATCH, _>(|l| rec.stats.summary(l)),
+                )
             };
             match res {
                 Ok(results) => {
@@ -1371,6 +1442,33 @@ mod tests {
                 scalar,
                 "{threads} threads"
             );
+        }
+    }
+
+    #[test]
+    fn lane_by_lane_batches_are_the_scalar_ones() {
+        // A companion-form track: the batch runs its realisations one after the other, each as
+        // one lane of the batch's recorder, which must record each in its own lane only; with a
+        // window of 3 + 8k samples (the last block part-filled) and of 8k (all blocks full).
+        for (samples, settle) in [(2003, 200), (2008, 200)] {
+            let mut cfg = config();
+            cfg.samples = samples;
+            cfg.settle = settle;
+            let model = Model::new(
+                &TrackModel::paper(Realisation::Companion),
+                &Wheel::default(),
+                &Contact::default(),
+                &Operating::default(),
+            )
+            .unwrap();
+            let ens = Ensemble::new(model, cfg).unwrap();
+            let k = ens.lines();
+            let p = phases(10, k);
+            let mut ws = ens.workspace().unwrap();
+            let scalar: Vec<_> = p.chunks(k).map(|q| ens.run_one(q, &mut ws)).collect();
+            assert!(scalar.iter().all(|o| o.is_ok()));
+            assert_ne!(scalar[0], scalar[1]);
+            assert_eq!(ens.run_batch(&p, 1).unwrap(), scalar, "{samples} samples");
         }
     }
 

@@ -127,6 +127,111 @@ impl Statistics {
     }
 }
 
+/// [`Statistics`] of `N` runs at once, one per lane, for a batched run (`crate::batch`): lane l's
+/// accumulators get exactly the pushes, in the same order and with the same operations, that a
+/// [`Statistics`] of run l alone would get, so [`LaneStatistics::summary`] gives its bits. The
+/// lanes are updated side by side (no branch per lane: the loops vectorise), and a lane whose bit
+/// is clear in a push's `live` mask is left as it was (a failed or padding lane, or another run's
+/// lane when the runs go one at a time).
+#[derive(Debug, Clone)]
+pub struct LaneStatistics<const N: usize> {
+    shift: f64,
+    count: [u64; N],
+    max_fv: [f64; N],
+    min_fv: [f64; N],
+    sum: [f64; N],
+    sum_sq: [f64; N],
+    max_fl: [f64; N],
+    sum_fl_sq: [f64; N],
+    out_of_contact: [u64; N],
+    events: [u64; N],
+    /// f_v > 0 at the lane's last push (meaningless before its first).
+    was_in_contact: [bool; N],
+    first_yw: [f64; N],
+    last_yw: [f64; N],
+}
+
+impl<const N: usize> LaneStatistics<N> {
+    /// Empty accumulators ([`Statistics::new`] in every lane).
+    pub fn new(shift: f64) -> Self {
+        let s = Statistics::new(shift);
+        LaneStatistics {
+            shift,
+            count: [s.count; N],
+            max_fv: [s.max_fv; N],
+            min_fv: [s.min_fv; N],
+            sum: [s.sum; N],
+            sum_sq: [s.sum_sq; N],
+            max_fl: [s.max_fl; N],
+            sum_fl_sq: [s.sum_fl_sq; N],
+            out_of_contact: [s.out_of_contact; N],
+            events: [s.events; N],
+            was_in_contact: [false; N],
+            first_yw: [s.first_yw; N],
+            last_yw: [s.last_yw; N],
+        }
+    }
+
+    /// [`Statistics::push`] of lane l's f_v, f_l and y_w in every lane l whose bit is set in
+    /// `live`.
+    #[inline(always)]
+    pub fn push(&mut self, fv: &[f64; N], fl: &[f64; N], yw: &[f64; N], live: u32) {
+        for l in 0..N {
+            let on = live & (1 << l) != 0;
+            // Each update is the scalar push's, kept or not by `on` (a select, not a branch).
+            let (c, fv, fl, yw) = (self.count[l], fv[l], fl[l], yw[l]);
+            self.first_yw[l] = if on && c == 0 { yw } else { self.first_yw[l] };
+            self.last_yw[l] = if on { yw } else { self.last_yw[l] };
+            self.count[l] = c + u64::from(on);
+            let max_fv = self.max_fv[l].max(fv);
+            self.max_fv[l] = if on { max_fv } else { self.max_fv[l] };
+            let min_fv = self.min_fv[l].min(fv);
+            self.min_fv[l] = if on { min_fv } else { self.min_fv[l] };
+            let d = fv - self.shift;
+            let (sum, sum_sq) = (self.sum[l] + d, self.sum_sq[l] + d * d);
+            self.sum[l] = if on { sum } else { self.sum[l] };
+            self.sum_sq[l] = if on { sum_sq } else { self.sum_sq[l] };
+            let max_fl = self.max_fl[l].max(fl.abs());
+            self.max_fl[l] = if on { max_fl } else { self.max_fl[l] };
+            let sum_fl_sq = self.sum_fl_sq[l] + fl * fl;
+            self.sum_fl_sq[l] = if on { sum_fl_sq } else { self.sum_fl_sq[l] };
+            let in_contact = fv > 0.0;
+            self.out_of_contact[l] += u64::from(on && !in_contact);
+            let event = on && c > 0 && self.was_in_contact[l] && !in_contact;
+            self.events[l] += u64::from(event);
+            self.was_in_contact[l] = if on {
+                in_contact
+            } else {
+                self.was_in_contact[l]
+            };
+        }
+    }
+
+    /// Lane `l`'s accumulators as the [`Statistics`] of its run alone.
+    pub fn lane(&self, l: usize) -> Statistics {
+        Statistics {
+            shift: self.shift,
+            count: self.count[l],
+            max_fv: self.max_fv[l],
+            min_fv: self.min_fv[l],
+            sum: self.sum[l],
+            sum_sq: self.sum_sq[l],
+            max_fl: self.max_fl[l],
+            sum_fl_sq: self.sum_fl_sq[l],
+            out_of_contact: self.out_of_contact[l],
+            events: self.events[l],
+            was_in_contact: (self.count[l] > 0).then_some(self.was_in_contact[l]),
+            first_yw: self.first_yw[l],
+            last_yw: self.last_yw[l],
+        }
+    }
+
+    /// The [`Summary`] of lane `l` ([`Statistics::summary`]).
+    pub fn summary(&self, l: usize) -> Summary {
+        self.lane(l).summary()
+    }
+}
+
 /// The [`Summary`] of recorded series over the samples `i >= start`: the same pushes in the same
 /// order as [`Windowed`] makes while stepping, so the same bits. `shift` is the static load.
 pub fn summarise(fv: &[f64], fl: &[f64], yw: &[f64], start: usize, shift: f64) -> Summary {
@@ -192,6 +297,55 @@ mod tests {
         // contact -> loss at samples 1 and 3 (not 4: already out)
         assert_eq!(m.contact_loss_events, 2);
         assert_eq!((m.wheel_lateral_drift, m.samples), (0.0, 6));
+    }
+
+    /// A tiny deterministic generator (xorshift64*), so the test needs no dependency.
+    fn next(seed: &mut u64) -> f64 {
+        *seed ^= *seed >> 12;
+        *seed ^= *seed << 25;
+        *seed ^= *seed >> 27;
+        (seed.wrapping_mul(0x2545_f491_4f6c_dd1d) >> 11) as f64 / (1u64 << 53) as f64
+    }
+
+    #[test]
+    fn lane_statistics_are_each_lanes_scalar_statistics() {
+        // Four lanes, pushed under changing masks: lane 0 always, lane 1 from push 3 on, lane 2
+        // every other push, lane 3 never. f_v is in contact, exactly zero (out of contact) or
+        // negative zero; f_l of both signs. Each lane must give the bits of a scalar accumulator
+        // fed only the pushes its bit was set for (the comparison is of whole Summary values).
+        let mut seed = 0x9e37_79b9_7f4a_7c15u64;
+        let mut lanes = LaneStatistics::<4>::new(50.0);
+        let mut scalar: [Statistics; 4] = std::array::from_fn(|_| Statistics::new(50.0));
+        for i in 0..400u32 {
+            let mut fv = [0.0; 4];
+            let mut fl = [0.0; 4];
+            let mut yw = [0.0; 4];
+            for l in 0..4 {
+                let u = next(&mut seed);
+                fv[l] = if u < 0.3 {
+                    0.0
+                } else if u < 0.35 {
+                    -0.0
+                } else {
+                    200.0 * next(&mut seed)
+                };
+                fl[l] = 40.0 * (next(&mut seed) - 0.5);
+                yw[l] = 1e-3 * next(&mut seed);
+            }
+            let live = 1 | (u32::from(i >= 3) << 1) | (u32::from(i % 2 == 0) << 2);
+            lanes.push(&fv, &fl, &yw, live);
+            for l in 0..4 {
+                if live & (1 << l) != 0 {
+                    scalar[l].push(fv[l], fl[l], yw[l]);
+                }
+            }
+        }
+        for (l, s) in scalar.iter().enumerate() {
+            let (a, b) = (lanes.summary(l), s.summary());
+            assert_eq!(format!("{a:?}"), format!("{b:?}"), "lane {l}");
+        }
+        assert!(scalar[0].summary().contact_loss_events > 10);
+        assert_eq!(lanes.summary(3).samples, 0);
     }
 
     #[test]

@@ -9,7 +9,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from wheelrail import Contact, InputError, SimulationError, _core
+from wheelrail import Contact, InputError, SimulationError, TrackModel, _core
 from wheelrail.montecarlo import STATISTICS, ensemble
 from wheelrail.roughness import CORRUGATED_140, generate
 from wheelrail.simulation import _kernel_args
@@ -23,7 +23,13 @@ def model(**kw):
     args = {"load": 100e3, "offset": 0.010, "speed": 140 / 3.6, "lateral": True}
     args.update(kw)
     layout, _ = _kernel_args(
-        args["load"], args["offset"], args["speed"], args["lateral"], None, None, kw.get("contact")
+        args["load"],
+        args["offset"],
+        args["speed"],
+        args["lateral"],
+        kw.get("track"),
+        None,
+        kw.get("contact"),
     )
     return layout
 
@@ -51,6 +57,19 @@ def test_batch_statistics_equal_the_scalar_kernel(offset, load):
         assert out[i] == ref, i  # exact: same bits (dict of floats compared with ==)
         lost += ref["contact_loss_fraction"] > 0
     assert 0 < lost < n  # some rows lose contact, some do not
+
+
+def test_lane_by_lane_batches_equal_the_scalar_kernel():
+    # A companion-form track runs the batch's rows one after the other through the scalar kernel,
+    # each seen as one lane of the batch's observer: every row's statistics must still be its own
+    # scalar run's (the other lanes' accumulators untouched by its samples).
+    m = model(track=TrackModel.paper("companion"))
+    r = rows(_core.BATCH + 2, [1.0, 6.0, 0.5])
+    out = _core.batch_statistics(r, DT, model=m, settle=SETTLE)
+    for i, row in enumerate(r):
+        ref = _core.simulate(row, DT, model=m, outputs=[], settle=SETTLE)["statistics"]
+        assert out[i] == ref, i  # exact: same bits
+    assert len({o["peak_vertical_force"] for o in out}) == len(out)  # the rows differ
 
 
 def test_a_failed_row_is_its_own_error():

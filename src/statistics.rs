@@ -145,13 +145,24 @@ pub struct LaneStatistics<const N: usize> {
     sum_fl_sq: [f64; N],
     out_of_contact: [u64; N],
     events: [u64; N],
-    /// f_v > 0 at the lane's last push (meaningless before its first).
-    was_in_contact: [bool; N],
+    /// 1 where f_v > 0 at the lane's last push, else 0 (meaningless before its first): a 64-bit
+    /// integer like the lanes' other fields, so that the update stays in 64-bit vector lanes.
+    was_in_contact: [u64; N],
     first_yw: [f64; N],
     last_yw: [f64; N],
 }
 
 impl<const N: usize> LaneStatistics<N> {
+    /// The mask of every lane (`live` bits are u32).
+    const ALL: u32 = {
+        assert!(N <= 32, "a u32 live mask holds at most 32 lanes");
+        if N == 32 {
+            u32::MAX
+        } else {
+            (1 << N) - 1
+        }
+    };
+
     /// Empty accumulators ([`Statistics::new`] in every lane).
     pub fn new(shift: f64) -> Self {
         let s = Statistics::new(shift);
@@ -166,7 +177,7 @@ impl<const N: usize> LaneStatistics<N> {
             sum_fl_sq: [s.sum_fl_sq; N],
             out_of_contact: [s.out_of_contact; N],
             events: [s.events; N],
-            was_in_contact: [false; N],
+            was_in_contact: [0; N],
             first_yw: [s.first_yw; N],
             last_yw: [s.last_yw; N],
         }
@@ -176,13 +187,26 @@ impl<const N: usize> LaneStatistics<N> {
     /// `live`.
     #[inline(always)]
     pub fn push(&mut self, fv: &[f64; N], fl: &[f64; N], yw: &[f64; N], live: u32) {
+        // Every lane live (a batch's usual case) is its own loop, with plain stores: the masked
+        // loop's keep-or-update selects compile to masked stores, which some CPUs run slowly.
+        if live & Self::ALL == Self::ALL {
+            self.update(fv, fl, yw, Self::ALL, true);
+        } else {
+            self.update(fv, fl, yw, live, false);
+        }
+    }
+
+    /// [`LaneStatistics::push`]; `all`: every lane is live (`live` is then not read).
+    #[inline(always)]
+    fn update(&mut self, fv: &[f64; N], fl: &[f64; N], yw: &[f64; N], live: u32, all: bool) {
         for l in 0..N {
-            let on = live & (1 << l) != 0;
+            let on = all || live & (1 << l) != 0;
             // Each update is the scalar push's, kept or not by `on` (a select, not a branch).
             let (c, fv, fl, yw) = (self.count[l], fv[l], fl[l], yw[l]);
             self.first_yw[l] = if on && c == 0 { yw } else { self.first_yw[l] };
             self.last_yw[l] = if on { yw } else { self.last_yw[l] };
-            self.count[l] = c + u64::from(on);
+            let on1 = u64::from(on);
+            self.count[l] = c + on1;
             let max_fv = self.max_fv[l].max(fv);
             self.max_fv[l] = if on { max_fv } else { self.max_fv[l] };
             let min_fv = self.min_fv[l].min(fv);
@@ -195,15 +219,12 @@ impl<const N: usize> LaneStatistics<N> {
             self.max_fl[l] = if on { max_fl } else { self.max_fl[l] };
             let sum_fl_sq = self.sum_fl_sq[l] + fl * fl;
             self.sum_fl_sq[l] = if on { sum_fl_sq } else { self.sum_fl_sq[l] };
-            let in_contact = fv > 0.0;
-            self.out_of_contact[l] += u64::from(on && !in_contact);
-            let event = on && c > 0 && self.was_in_contact[l] && !in_contact;
-            self.events[l] += u64::from(event);
-            self.was_in_contact[l] = if on {
-                in_contact
-            } else {
-                self.was_in_contact[l]
-            };
+            // Loss of contact in 0/1 integers: out of contact = 1 - in; an event is a push out
+            // of contact after one in contact.
+            let (was, out) = (self.was_in_contact[l], 1 - u64::from(fv > 0.0));
+            self.out_of_contact[l] += on1 & out;
+            self.events[l] += on1 & u64::from(c > 0) & was & out;
+            self.was_in_contact[l] = if on { 1 - out } else { was };
         }
     }
 
@@ -220,7 +241,7 @@ impl<const N: usize> LaneStatistics<N> {
             sum_fl_sq: self.sum_fl_sq[l],
             out_of_contact: self.out_of_contact[l],
             events: self.events[l],
-            was_in_contact: (self.count[l] > 0).then_some(self.was_in_contact[l]),
+            was_in_contact: (self.count[l] > 0).then_some(self.was_in_contact[l] == 1),
             first_yw: self.first_yw[l],
             last_yw: self.last_yw[l],
         }
@@ -310,7 +331,8 @@ mod tests {
     #[test]
     fn lane_statistics_are_each_lanes_scalar_statistics() {
         // Four lanes, pushed under changing masks: lane 0 always, lane 1 from push 3 on, lane 2
-        // every other push, lane 3 never. f_v is in contact, exactly zero (out of contact) or
+        // every other push, lane 3 only in pushes 100-199, where every lane is live (the unmasked
+        // loop). f_v is in contact, exactly zero (out of contact) or
         // negative zero; f_l of both signs. Each lane must give the bits of a scalar accumulator
         // fed only the pushes its bit was set for (the comparison is of whole Summary values).
         let mut seed = 0x9e37_79b9_7f4a_7c15u64;
@@ -332,7 +354,11 @@ mod tests {
                 fl[l] = 40.0 * (next(&mut seed) - 0.5);
                 yw[l] = 1e-3 * next(&mut seed);
             }
-            let live = 1 | (u32::from(i >= 3) << 1) | (u32::from(i % 2 == 0) << 2);
+            let live = if (100..200).contains(&i) {
+                0b1111
+            } else {
+                1 | (u32::from(i >= 3) << 1) | (u32::from(i % 2 == 0) << 2)
+            };
             lanes.push(&fv, &fl, &yw, live);
             for l in 0..4 {
                 if live & (1 << l) != 0 {
@@ -345,7 +371,12 @@ mod tests {
             assert_eq!(format!("{a:?}"), format!("{b:?}"), "lane {l}");
         }
         assert!(scalar[0].summary().contact_loss_events > 10);
-        assert_eq!(lanes.summary(3).samples, 0);
+        assert_eq!(lanes.summary(3).samples, 100);
+        let empty = LaneStatistics::<4>::new(50.0).summary(0);
+        assert_eq!(
+            format!("{empty:?}"),
+            format!("{:?}", Statistics::new(50.0).summary())
+        );
     }
 
     #[test]

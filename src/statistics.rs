@@ -229,7 +229,7 @@ impl<const N: usize> LaneStatistics<N> {
     }
 
     /// Lane `l`'s accumulators as the [`Statistics`] of its run alone.
-    pub fn lane(&self, l: usize) -> Statistics {
+    fn lane(&self, l: usize) -> Statistics {
         Statistics {
             shift: self.shift,
             count: self.count[l],
@@ -332,9 +332,9 @@ mod tests {
     fn lane_statistics_are_each_lanes_scalar_statistics() {
         // Four lanes, pushed under changing masks: lane 0 always, lane 1 from push 3 on, lane 2
         // every other push, lane 3 only in pushes 100-199, where every lane is live (the unmasked
-        // loop). f_v is in contact, exactly zero (out of contact) or
-        // negative zero; f_l of both signs. Each lane must give the bits of a scalar accumulator
-        // fed only the pushes its bit was set for (the comparison is of whole Summary values).
+        // loop). f_v is in contact, exactly zero (out of contact) or negative zero; f_l of both
+        // signs. Each lane must give the bits of a scalar accumulator fed only the pushes its bit
+        // was set for (the comparison is of whole Summary values).
         let mut seed = 0x9e37_79b9_7f4a_7c15u64;
         let mut lanes = LaneStatistics::<4>::new(50.0);
         let mut scalar: [Statistics; 4] = std::array::from_fn(|_| Statistics::new(50.0));

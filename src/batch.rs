@@ -35,7 +35,7 @@ use crate::model::{Dynamics, Model, Sample, VM, VXW, VYW, XW, YM, YW};
 use crate::simd::{Pair, Vector};
 use crate::statistics::{LaneStatistics, Summary};
 pub use crate::track::BATCH;
-use crate::track::{LaneForces, LaneOutputs, ModalStep, PASS_PIECES};
+use crate::track::{LaneForces, LaneOutputs, LaneVector, ModalStep, PASS_PIECES};
 
 /// Every lane of a batch: bits 0..[`BATCH`].
 const ALL_LANES: u32 = (1 << BATCH) - 1;
@@ -556,7 +556,7 @@ impl Model {
     /// every scalar a vector of lanes. `live`: the lanes to run; `errors`: each lane's failure.
     #[inline(always)]
     #[allow(clippy::too_many_arguments)]
-    fn run_lanes<S: Vector<BATCH>, O: BatchObserver>(
+    fn run_lanes<S: LaneVector, O: BatchObserver>(
         &self,
         step: &ModalStep,
         dt: f64,
@@ -606,7 +606,7 @@ impl Model {
             macro_rules! piece {
                 ($p:expr) => {
                     if pass {
-                        ModalStep::advance_lanes::<S>(&lp, xt, $p, &e, &mut sums);
+                        S::advance(&lp, xt, $p, &e, &mut sums);
                     }
                 };
             }
@@ -619,14 +619,17 @@ impl Model {
             // Stage 1 at (t_i, x): this is sample i.
             let (xr, yr) = (y.x[0], y.y[0]);
             let s1 = self.lane_contact(xr, yr, &xm, r0);
-            let smp = Self::lane_samples(&s1, &xm, xr, yr, y.theta, r0);
             let suspects = self.lane_suspects(&s1, &xm, xr, yr, dt, vlimit) & live;
             if suspects != 0 {
+                let smp = Self::lane_samples(&s1, &xm, xr, yr, y.theta, r0);
                 self.guard_lanes(&smp, i, dt, limit, suspects, &mut live, &mut failed, errors);
                 if live == 0 {
                     return;
                 }
             }
+            // Built after the guard's branch, which takes it by reference out of line: here only
+            // the inlined observer reads it, so the fields it does not read are never stored.
+            let smp = Self::lane_samples(&s1, &xm, xr, yr, y.theta, r0);
             obs.observe(i, &smp, live);
             piece!(0);
             (f.fv[0], f.fl[0]) = (s1.fv, s1.fl);
@@ -708,7 +711,7 @@ impl Model {
         if steps > 0 {
             let e = step.lane_inputs(&prev);
             for piece in 0..PASS_PIECES {
-                ModalStep::advance_lanes::<S>(&lp, xt, piece, &e, &mut sums);
+                S::advance(&lp, xt, piece, &e, &mut sums);
             }
         }
         let r = S::load(&rough[steps]);

@@ -17,11 +17,12 @@
 //! Safety invariant: an [`Avx`] method runs AVX2 and FMA instructions, so it may only be called
 //! where the CPU has both. The module is crate-private (`pub(crate)` in `lib.rs`), so no code
 //! outside the crate can name `Avx` or call `<Avx as F4>::splat`; inside the crate, the only
-//! instantiations with `Avx` are in `integrate::Model::run_avx2` and `run_modal_avx2` and in
-//! `batch::Model::run_lanes_avx2` (and this module's test), functions
-//! compiled with `#[target_feature(enable = "avx2,fma")]` and called only after
-//! `is_x86_feature_detected!` has found both "avx2" and "fma". Keep it so: never make this module
-//! or [`Avx`] public.
+//! instantiations with `Avx` are in `integrate::Model::run_avx2` and `run_modal_avx2`, in
+//! `batch::Model::run_lanes_avx2` and the batched pass it calls (`track::LaneVector` for
+//! `Pair<Avx>`, which takes `Pair<Avx>` values, so it runs only where they exist), and in this
+//! module's test: functions compiled with `#[target_feature(enable = "avx2,fma")]` and called only
+//! after `is_x86_feature_detected!` has found both "avx2" and "fma". Keep it so: never make this
+//! module or [`Avx`] public.
 
 use std::ops::{Add, AddAssign, Mul, Sub};
 

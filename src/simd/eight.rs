@@ -9,7 +9,9 @@
 //! only instantiations are in `batch::Model::run_lanes_avx512` (compiled with
 //! `#[target_feature(enable = "avx512f,avx512dq,avx2,fma")]`, called after
 //! `is_x86_feature_detected!` has found "avx512f" and "avx512dq") and
-//! `batch::Model::run_lanes_avx2`, and in this module's test. Keep this module crate-private.
+//! `batch::Model::run_lanes_avx2`, the batched pass they call (`track::LaneVector`, compiled
+//! with the same features and reached only with values of the type), and in this module's test.
+//! Keep this module crate-private.
 
 use std::ops::{Add, AddAssign, Mul, Sub};
 

@@ -5,7 +5,7 @@ use num_complex::Complex64;
 
 mod lanes;
 pub use lanes::BATCH;
-pub(crate) use lanes::{LaneForces, LaneOutputs, PASS_PIECES};
+pub(crate) use lanes::{LaneForces, LaneOutputs, LaneVector, PASS_PIECES};
 
 use crate::error::Result;
 use crate::simd::F4;
@@ -371,6 +371,9 @@ struct StepChunk {
 #[derive(Debug, Clone)]
 pub struct ModalStep {
     chunks: Vec<StepChunk>,
+    /// The chunks of output signal s are `runs[s]..runs[s + 1]` (the chunks are in block order,
+    /// and the blocks' signals do not decrease: [`BLOCK_SIGNAL`]).
+    runs: [usize; 4],
     /// Per lane (inert lanes included), for the start of a run: w P_k and w P_k R (w the lane's
     /// conjugated eq. 9 weight) for x_r and y_r at stages 1-4 and theta_r at stage 1.
     start: Vec<([Complex64; START_SUMS], [Complex64; START_SUMS])>,
@@ -521,8 +524,20 @@ impl ModalTrack {
             }
             chunks.push(sc);
         }
+        // Where each output signal's chunks start: the signals do not decrease by construction
+        // (`with_blocks` lays the blocks out in order), which `advance` relies on; checked in
+        // debug builds, so by every `cargo test` that steps a track.
+        let mut runs = [chunks.len(); 4];
+        for s in (0..3).rev() {
+            runs[s] = chunks
+                .iter()
+                .position(|c| c.signal >= s)
+                .unwrap_or(runs[s + 1]);
+        }
+        debug_assert!(chunks.windows(2).all(|w| w[0].signal <= w[1].signal));
         ModalStep {
             chunks,
+            runs,
             start,
             a,
             bxv: b[0],
@@ -600,37 +615,61 @@ impl ModalStep {
         e: &[[f64; 4]; 3],
         sums: &mut ChunkSums<S>,
     ) {
-        for (m, xc) in self.chunks[lo..hi].iter().zip(&mut chunks_mut(x)[lo..hi]) {
-            let (u, v) = load::<S>(xc);
-            // (Array `map`s with SIMD closures are not always inlined; spelt out.)
-            let ei = &e[m.input];
-            let e = [
-                S::splat(ei[0]),
-                S::splat(ei[1]),
-                S::splat(ei[2]),
-                S::splat(ei[3]),
-            ];
-            let (rr, ri, nri) = (S::load(&m.rr), S::load(&m.ri), S::load(&m.nri));
-            // Fused multiply-adds, in this order (the batched pass, `lanes.rs`, repeats it
-            // lane by lane): G e = g_3 e_3 + (g_2 e_2 + (g_1 e_1 + g_0 e_0)),
-            // z <- R z + G e, then each sum += d_u u + (d_v v + sum).
-            let gu = S::load(&m.gr[3]).mul_add(
-                e[3],
-                S::load(&m.gr[2]).mul_add(
-                    e[2],
-                    S::load(&m.gr[1]).mul_add(e[1], S::load(&m.gr[0]) * e[0]),
-                ),
-            );
-            let gw = S::load(&m.gi[2]).mul_add(
-                e[2],
-                S::load(&m.gi[1]).mul_add(e[1], S::load(&m.gi[0]) * e[0]),
-            );
-            let nu = rr.mul_add(u, nri.mul_add(v, gu));
-            let nv = ri.mul_add(u, rr.mul_add(v, gw));
-            store(xc, nu, nv);
-            for (k, s) in sums[m.signal].iter_mut().enumerate() {
-                *s = S::load(&m.du[k]).mul_add(nu, S::load(&m.dv[k]).mul_add(nv, *s));
+        // The chunks run in block order, so their output signals come in runs (`runs`): each
+        // run's four sums stay in registers and are stored once, where an indexed
+        // `sums[m.signal]` per chunk made every chunk load and store them through memory.
+        let xs = chunks_mut(x);
+        for (signal, acc_out) in sums.iter_mut().enumerate() {
+            let (a, b) = (lo.max(self.runs[signal]), hi.min(self.runs[signal + 1]));
+            if a >= b {
+                continue;
             }
+            let mut acc = *acc_out;
+            for (m, xc) in self.chunks[a..b].iter().zip(&mut xs[a..b]) {
+                Self::advance_chunk(m, xc, e, &mut acc);
+            }
+            *acc_out = acc;
+        }
+    }
+
+    /// One chunk of [`ModalStep::advance`]: its four modes advanced, their terms added to `acc`
+    /// (the sums of the chunk's output signal).
+    #[inline(always)]
+    fn advance_chunk<S: F4>(
+        m: &StepChunk,
+        xc: &mut ChunkState,
+        e: &[[f64; 4]; 3],
+        acc: &mut [S; 4],
+    ) {
+        let (u, v) = load::<S>(xc);
+        // (Array `map`s with SIMD closures are not always inlined; spelt out.)
+        let ei = &e[m.input];
+        let e = [
+            S::splat(ei[0]),
+            S::splat(ei[1]),
+            S::splat(ei[2]),
+            S::splat(ei[3]),
+        ];
+        let (rr, ri, nri) = (S::load(&m.rr), S::load(&m.ri), S::load(&m.nri));
+        // Fused multiply-adds, in this order (the batched pass, `lanes.rs`, repeats it
+        // lane by lane): G e = g_3 e_3 + (g_2 e_2 + (g_1 e_1 + g_0 e_0)),
+        // z <- R z + G e, then each sum += d_u u + (d_v v + sum).
+        let gu = S::load(&m.gr[3]).mul_add(
+            e[3],
+            S::load(&m.gr[2]).mul_add(
+                e[2],
+                S::load(&m.gr[1]).mul_add(e[1], S::load(&m.gr[0]) * e[0]),
+            ),
+        );
+        let gw = S::load(&m.gi[2]).mul_add(
+            e[2],
+            S::load(&m.gi[1]).mul_add(e[1], S::load(&m.gi[0]) * e[0]),
+        );
+        let nu = rr.mul_add(u, nri.mul_add(v, gu));
+        let nv = ri.mul_add(u, rr.mul_add(v, gw));
+        store(xc, nu, nv);
+        for (k, s) in acc.iter_mut().enumerate() {
+            *s = S::load(&m.du[k]).mul_add(nu, S::load(&m.dv[k]).mul_add(nv, *s));
         }
     }
 

@@ -15,7 +15,7 @@
 #![allow(clippy::needless_range_loop)]
 
 use super::{ModalStep, StageOutputs, LANES};
-use crate::simd::Vector;
+use crate::simd::{Pair, Vector};
 
 /// Realisations per batch (`crate::batch`): the lanes of the batched kernel's vectors,
 /// [`Vector`]`<BATCH>`.
@@ -87,8 +87,97 @@ impl<S: Vector<BATCH>> LaneForces<S> {
 /// the chain wait for them. (Measured on the paper case with criterion, in one session: 4
 /// pieces, one per stage as the scalar loop has, made the batch about as fast per realisation as
 /// the scalar kernel, 20.2 against 19.2 ms for four; with 11 pieces it is 1.5-1.6x faster,
-/// `cargo bench --bench batch`.)
+/// `cargo bench --bench batch`. That was with the pass inlined at each piece; called out of line,
+/// [`LaneVector::advance`], 4, 6 and 11 pieces ran within 4 % of each other on a Zen 2 CPU.)
 pub(crate) const PASS_PIECES: usize = 11;
+
+/// A vector type of the batched kernel, with [`ModalStep::advance_lanes`] compiled for its
+/// instruction set as one function, called at each of the step's [`PASS_PIECES`] places.
+///
+/// Inlined at those eleven places, the pass made the batched loop ~33 KB of code; out of line the
+/// loop is ~25 KB and the pass's column loop one ~1 KB function. A step runs about as many
+/// instructions either way (~4,480 for eight lanes, callgrind), but a realisation ran in
+/// 0.82-0.88 of the time on a Zen 2 CPU (`docs/model.md`, "Batched stepping"). The arithmetic
+/// and its order are those of [`ModalStep::advance_lanes`] either way, so every lane keeps its
+/// bits.
+pub(crate) trait LaneVector: Vector<BATCH> {
+    /// [`ModalStep::advance_lanes`] on `x`, out of line.
+    fn advance(
+        pass: &LanePass,
+        x: &mut [[f64; BATCH]],
+        piece: usize,
+        e: &[[Self; 4]; 3],
+        sums: &mut LaneSums<Self>,
+    );
+}
+
+/// The portable pair (SSE2 on x86-64, NEON on aarch64).
+impl LaneVector for Pair<wide::f64x4> {
+    #[inline(never)]
+    fn advance(
+        pass: &LanePass,
+        x: &mut [[f64; BATCH]],
+        piece: usize,
+        e: &[[Self; 4]; 3],
+        sums: &mut LaneSums<Self>,
+    ) {
+        ModalStep::advance_lanes::<Self>(pass, x, piece, e, sums);
+    }
+}
+
+#[cfg(target_arch = "x86_64")]
+impl LaneVector for Pair<crate::simd::Avx> {
+    #[inline(always)]
+    fn advance(
+        pass: &LanePass,
+        x: &mut [[f64; BATCH]],
+        piece: usize,
+        e: &[[Self; 4]; 3],
+        sums: &mut LaneSums<Self>,
+    ) {
+        #[target_feature(enable = "avx2,fma")]
+        #[inline(never)]
+        fn avx2(
+            pass: &LanePass,
+            x: &mut [[f64; BATCH]],
+            piece: usize,
+            e: &[[Pair<crate::simd::Avx>; 4]; 3],
+            sums: &mut LaneSums<Pair<crate::simd::Avx>>,
+        ) {
+            ModalStep::advance_lanes::<Pair<crate::simd::Avx>>(pass, x, piece, e, sums);
+        }
+        // SAFETY: the CPU has AVX2 and FMA wherever a `Pair<Avx>` value exists (the invariant
+        // of `simd::Avx`), and `e` holds such values.
+        unsafe { avx2(pass, x, piece, e, sums) }
+    }
+}
+
+#[cfg(target_arch = "x86_64")]
+impl LaneVector for crate::simd::Avx512 {
+    #[inline(always)]
+    fn advance(
+        pass: &LanePass,
+        x: &mut [[f64; BATCH]],
+        piece: usize,
+        e: &[[Self; 4]; 3],
+        sums: &mut LaneSums<Self>,
+    ) {
+        #[target_feature(enable = "avx512f,avx512dq,avx2,fma")]
+        #[inline(never)]
+        fn avx512(
+            pass: &LanePass,
+            x: &mut [[f64; BATCH]],
+            piece: usize,
+            e: &[[crate::simd::Avx512; 4]; 3],
+            sums: &mut LaneSums<crate::simd::Avx512>,
+        ) {
+            ModalStep::advance_lanes::<crate::simd::Avx512>(pass, x, piece, e, sums);
+        }
+        // SAFETY: the CPU has AVX-512F, AVX-512DQ, AVX2 and FMA wherever an `Avx512` value
+        // exists (its invariant, `simd::Avx512`), and `e` holds such values.
+        unsafe { avx512(pass, x, piece, e, sums) }
+    }
+}
 
 /// The accumulators of [`ModalStep::advance_lanes`]: [signal * LANES + mode lane][stage] (a
 /// column's four sums side by side, so that it stores them with one index).

@@ -101,18 +101,8 @@ pub(crate) const PASS_PIECES: usize = 11;
 /// and its order are those of [`ModalStep::advance_lanes`] either way, so every lane keeps its
 /// bits.
 pub(crate) trait LaneVector: Vector<BATCH> {
-    /// [`ModalStep::advance_lanes`] on `x`, out of line.
-    fn advance(
-        pass: &LanePass,
-        x: &mut [[f64; BATCH]],
-        piece: usize,
-        e: &[[Self; 4]; 3],
-        sums: &mut LaneSums<Self>,
-    );
-}
-
-/// The portable pair (SSE2 on x86-64, NEON on aarch64).
-impl LaneVector for Pair<wide::f64x4> {
+    /// [`ModalStep::advance_lanes`] on `x`, out of line (this default: for a type that needs no
+    /// CPU features beyond the build's).
     #[inline(never)]
     fn advance(
         pass: &LanePass,
@@ -125,59 +115,46 @@ impl LaneVector for Pair<wide::f64x4> {
     }
 }
 
-#[cfg(target_arch = "x86_64")]
-impl LaneVector for Pair<crate::simd::Avx> {
-    #[inline(always)]
-    fn advance(
-        pass: &LanePass,
-        x: &mut [[f64; BATCH]],
-        piece: usize,
-        e: &[[Self; 4]; 3],
-        sums: &mut LaneSums<Self>,
-    ) {
-        #[target_feature(enable = "avx2,fma")]
-        #[inline(never)]
-        fn avx2(
-            pass: &LanePass,
-            x: &mut [[f64; BATCH]],
-            piece: usize,
-            e: &[[Pair<crate::simd::Avx>; 4]; 3],
-            sums: &mut LaneSums<Pair<crate::simd::Avx>>,
-        ) {
-            ModalStep::advance_lanes::<Pair<crate::simd::Avx>>(pass, x, piece, e, sums);
+/// The portable pair (SSE2 on x86-64, NEON on aarch64): the default pass.
+impl LaneVector for Pair<wide::f64x4> {}
+
+/// [`LaneVector`] for a vector type whose operations need the CPU features `$features`: the pass
+/// compiled with them, out of line.
+macro_rules! lane_vector_with_features {
+    ($ty:ty, $features:literal) => {
+        #[cfg(target_arch = "x86_64")]
+        impl LaneVector for $ty {
+            #[inline(always)]
+            fn advance(
+                pass: &LanePass,
+                x: &mut [[f64; BATCH]],
+                piece: usize,
+                e: &[[Self; 4]; 3],
+                sums: &mut LaneSums<Self>,
+            ) {
+                #[target_feature(enable = $features)]
+                #[inline(never)]
+                fn compiled(
+                    pass: &LanePass,
+                    x: &mut [[f64; BATCH]],
+                    piece: usize,
+                    e: &[[$ty; 4]; 3],
+                    sums: &mut LaneSums<$ty>,
+                ) {
+                    ModalStep::advance_lanes::<$ty>(pass, x, piece, e, sums);
+                }
+                // SAFETY: the CPU has `$features` wherever a value of `$ty` exists (the type's
+                // invariant, `crate::simd`: `Avx` and `Avx512` values are only made in code
+                // compiled with those features after run-time detection), and `e` holds such
+                // values.
+                unsafe { compiled(pass, x, piece, e, sums) }
+            }
         }
-        // SAFETY: the CPU has AVX2 and FMA wherever a `Pair<Avx>` value exists (the invariant
-        // of `simd::Avx`), and `e` holds such values.
-        unsafe { avx2(pass, x, piece, e, sums) }
-    }
+    };
 }
 
-#[cfg(target_arch = "x86_64")]
-impl LaneVector for crate::simd::Avx512 {
-    #[inline(always)]
-    fn advance(
-        pass: &LanePass,
-        x: &mut [[f64; BATCH]],
-        piece: usize,
-        e: &[[Self; 4]; 3],
-        sums: &mut LaneSums<Self>,
-    ) {
-        #[target_feature(enable = "avx512f,avx512dq,avx2,fma")]
-        #[inline(never)]
-        fn avx512(
-            pass: &LanePass,
-            x: &mut [[f64; BATCH]],
-            piece: usize,
-            e: &[[crate::simd::Avx512; 4]; 3],
-            sums: &mut LaneSums<crate::simd::Avx512>,
-        ) {
-            ModalStep::advance_lanes::<crate::simd::Avx512>(pass, x, piece, e, sums);
-        }
-        // SAFETY: the CPU has AVX-512F, AVX-512DQ, AVX2 and FMA wherever an `Avx512` value
-        // exists (its invariant, `simd::Avx512`), and `e` holds such values.
-        unsafe { avx512(pass, x, piece, e, sums) }
-    }
-}
+lane_vector_with_features!(Pair<crate::simd::Avx>, "avx2,fma");
+lane_vector_with_features!(crate::simd::Avx512, "avx512f,avx512dq,avx2,fma");
 
 /// The accumulators of [`ModalStep::advance_lanes`]: [signal * LANES + mode lane][stage] (a
 /// column's four sums side by side, so that it stores them with one index).

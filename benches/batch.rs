@@ -14,17 +14,16 @@
 //!
 //! Run: `cargo bench --bench batch [-- REPEATS]` (default 15).
 
+mod common;
+
+use common::{ensemble_config, paper_model, roughness, DT, LINES, SAMPLES};
 use std::hint::black_box;
 use wheelrail::batch::{BatchWorkspace, BATCH};
-use wheelrail::contact::Contact;
-use wheelrail::ensemble::{Ensemble, EnsembleConfig, Window};
+use wheelrail::ensemble::Ensemble;
 use wheelrail::integrate::{Observer, RunOptions, Workspace};
-use wheelrail::model::{Model, Operating, Sample, Wheel};
+use wheelrail::model::{Model, Sample, Wheel};
 use wheelrail::statistics::Statistics;
-use wheelrail::track::{Realisation, TrackModel};
-
-const DT: f64 = 2e-6;
-const SAMPLES: usize = 55_001;
+use wheelrail::track::Realisation;
 
 #[repr(C)]
 struct Timespec {
@@ -45,23 +44,6 @@ fn thread_ns() -> f64 {
     let rc = unsafe { clock_gettime(CLOCK_THREAD_CPUTIME_ID, &mut t) };
     assert_eq!(rc, 0, "clock_gettime");
     t.sec as f64 * 1e9 + t.nsec as f64
-}
-
-/// A deterministic broadband roughness of a few micrometres (benches/kernel.rs's), shifted by
-/// `shift` samples so that the lanes differ.
-fn roughness(shift: usize) -> Vec<f64> {
-    (shift..SAMPLES + shift)
-        .map(|i| {
-            let t = i as f64 * DT;
-            (1..200)
-                .map(|k| {
-                    let f = 50.0 + 25.0 * k as f64;
-                    let phase = 1.3 * (k * k) as f64;
-                    3e-6 / (k as f64).sqrt() * (2.0 * std::f64::consts::PI * f * t + phase).sin()
-                })
-                .sum()
-        })
-        .collect()
 }
 
 /// The statistics an ensemble keeps (peak, mean, rms ... of f_v, f_l, y_w).
@@ -101,33 +83,11 @@ fn ratio_line(r: &mut [f64]) {
 fn realisations(model: &Model, repeats: usize) {
     // benches/ensemble.rs's paper case: CORRUGATED_140-like lines up to 5.6 kHz, bands
     // 50 Hz - 200 kHz, statistics from 10 ms.
-    let edges: Vec<f64> = (-13..=24)
-        .map(|b| 1000.0 * 10f64.powf((2.0 * b as f64 - 1.0) / 20.0))
-        .collect();
-    let amplitudes: Vec<f64> = (1..=1124)
-        .map(|k| {
-            if k >= 10 {
-                3e-6 / (k as f64).sqrt()
-            } else {
-                0.0
-            }
-        })
-        .collect();
-    let cfg = EnsembleConfig {
-        amplitudes,
-        period: 100_000,
-        samples: SAMPLES,
-        dt: DT,
-        settle: 5_000,
-        band_edges: edges,
-        keep: vec![],
-        window: Window::Hann,
-        run: RunOptions::default(),
-    };
+    let cfg = ensemble_config();
     let ens = Ensemble::new(model.clone(), cfg).expect("ensemble");
     let phases: Vec<Vec<f64>> = (0..BATCH)
         .map(|l| {
-            (0..1124)
+            (0..LINES)
                 .map(|k| 3.0 * (0.77 * k as f64 + l as f64).sin())
                 .collect()
         })
@@ -162,18 +122,12 @@ fn main() {
         .skip(1)
         .find_map(|a| a.parse().ok())
         .unwrap_or(15);
-    let model = Model::new(
-        &TrackModel::paper(Realisation::Modal),
-        &Wheel::default(),
-        &Contact::default(),
-        &Operating::default(),
-    )
-    .expect("paper model");
+    let model = paper_model(Realisation::Modal, &Wheel::default());
     let opts = RunOptions {
         check_step: false,
         ..RunOptions::default()
     };
-    let lanes: Vec<Vec<f64>> = (0..BATCH).map(|l| roughness(37 * l)).collect();
+    let lanes: Vec<Vec<f64>> = (0..BATCH).map(|l| roughness(SAMPLES, DT, 37 * l)).collect();
     let refs: Vec<&[f64]> = lanes.iter().map(|r| r.as_slice()).collect();
     let mut ws = Workspace::new(&model);
     let mut bws = BatchWorkspace::new(&model);
@@ -209,7 +163,7 @@ fn main() {
     );
     summary("scalar Model::run", &mut scalar, "ns/step/realisation");
     summary(
-        "batched Model::run_batch (4 lanes)",
+        &format!("batched Model::run_batch ({BATCH} lanes)"),
         &mut batch,
         "ns/step/realisation",
     );

@@ -6,42 +6,23 @@
 //! Run: `cargo bench --bench ensemble`. The Python-level benchmark of 1000 realisations is
 //! `benches/bench_ensemble.py`.
 
+mod common;
+
+use common::{
+    band_edges, ensemble_config, line_amplitudes, paper_model, DT, LINES, PERIOD, SAMPLES, SETTLE,
+};
 use criterion::{criterion_group, criterion_main, Criterion};
 use std::hint::black_box;
 use wheelrail::batch::BATCH;
-use wheelrail::contact::Contact;
-use wheelrail::ensemble::{fft_length, BandAnalyser, BandPlan, Ensemble, EnsembleConfig, Window};
-use wheelrail::integrate::RunOptions;
-use wheelrail::model::{Model, Operating, Wheel};
+use wheelrail::ensemble::{fft_length, BandAnalyser, BandPlan, Ensemble, Window};
+use wheelrail::model::Wheel;
 use wheelrail::synth::Synthesiser;
-use wheelrail::track::{Realisation, TrackModel};
+use wheelrail::track::Realisation;
 
-const DT: f64 = 2e-6;
-const PERIOD: usize = 100_000; // 5 Hz lines at 2 us
-const LINES: usize = 1124; // CORRUGATED_140's lines up to 5.6 kHz
-const SAMPLES: usize = 55_001;
-const SETTLE: usize = 5_000;
-
-/// Bands 50 Hz - 200 kHz: what third_octave reports for 50,001 samples at 2 us.
-fn edges() -> Vec<f64> {
-    (-13..=24)
-        .map(|b| 1000.0 * 10f64.powf((2.0 * b as f64 - 1.0) / 20.0))
-        .collect()
-}
-
-/// A smooth spectrum of ~3 um lines (no divergence) and deterministic phases.
+/// The common spectrum's amplitudes and deterministic phases.
 fn lines() -> (Vec<f64>, Vec<f64>) {
-    let a = (1..=LINES)
-        .map(|k| {
-            if k >= 10 {
-                3e-6 / (k as f64).sqrt()
-            } else {
-                0.0
-            }
-        })
-        .collect();
     let p = (0..LINES).map(|k| 3.0 * (0.77 * k as f64).sin()).collect();
-    (a, p)
+    (line_amplitudes(), p)
 }
 
 fn parts(c: &mut Criterion) {
@@ -55,7 +36,7 @@ fn parts(c: &mut Criterion) {
     });
     let mut an = BandAnalyser::new(
         // The ensemble's analysed length: the last fft_length(50,001) = 50,000 samples.
-        BandPlan::new(&edges(), fft_length(SAMPLES - SETTLE), DT).unwrap(),
+        BandPlan::new(&band_edges(), fft_length(SAMPLES - SETTLE), DT).unwrap(),
         Window::Hann,
     )
     .unwrap();
@@ -68,28 +49,8 @@ fn parts(c: &mut Criterion) {
             black_box(lx[0] + ly[0])
         })
     });
-    let model = Model::new(
-        &TrackModel::paper(Realisation::Modal),
-        &Wheel::default(),
-        &Contact::default(),
-        &Operating::default(),
-    )
-    .unwrap();
-    let ens = Ensemble::new(
-        model,
-        EnsembleConfig {
-            amplitudes: a.clone(),
-            period: PERIOD,
-            samples: SAMPLES,
-            dt: DT,
-            settle: SETTLE,
-            band_edges: edges(),
-            keep: vec![],
-            window: Window::Hann,
-            run: RunOptions::default(),
-        },
-    )
-    .unwrap();
+    let model = paper_model(Realisation::Modal, &Wheel::default());
+    let ens = Ensemble::new(model, ensemble_config()).unwrap();
     let mut ws = ens.workspace().unwrap();
     g.bench_function("one_realisation", |b| {
         b.iter(|| black_box(ens.run_one(&p, &mut ws).unwrap().summary))

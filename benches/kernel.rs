@@ -5,31 +5,16 @@
 //! Run: `cargo bench --bench kernel`. Target (issue 2): <= 10 ms per run on one core (~180 ns
 //! per step).
 
+mod common;
+
+use common::{paper_model, roughness};
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use std::hint::black_box;
 use wheelrail::batch::{BatchWorkspace, BATCH};
-use wheelrail::contact::Contact;
 use wheelrail::integrate::{Observer, RunOptions, Workspace};
-use wheelrail::model::{Model, Operating, Sample, Wheel};
-use wheelrail::track::{Realisation, TrackModel};
+use wheelrail::model::{Sample, Wheel};
+use wheelrail::track::Realisation;
 use wheelrail::wheel::WheelModes;
-
-/// A deterministic broadband roughness of a few micrometres (199 lines, 75 Hz - 5 kHz): it keeps
-/// the wheel in contact, like the paper's 100 kN cases.
-fn roughness(n: usize, dt: f64) -> Vec<f64> {
-    (0..n)
-        .map(|i| {
-            let t = i as f64 * dt;
-            (1..200)
-                .map(|k| {
-                    let f = 50.0 + 25.0 * k as f64;
-                    let phase = 1.3 * (k * k) as f64;
-                    3e-6 / (k as f64).sqrt() * (2.0 * std::f64::consts::PI * f * t + phase).sin()
-                })
-                .sum()
-        })
-        .collect()
-}
 
 struct PeakForce(f64);
 
@@ -42,18 +27,12 @@ impl Observer for PeakForce {
 fn paper_case(c: &mut Criterion) {
     let dt = 2e-6;
     let n = 55_001;
-    let r = roughness(n, dt);
+    let r = roughness(n, dt, 0);
     let mut g = c.benchmark_group("paper_case_0.11s");
     g.throughput(Throughput::Elements((n - 1) as u64));
     g.sample_size(30);
     for real in [Realisation::Modal, Realisation::Companion] {
-        let model = Model::new(
-            &TrackModel::paper(real),
-            &Wheel::default(),
-            &Contact::default(),
-            &Operating::default(),
-        )
-        .expect("paper model");
+        let model = paper_model(real, &Wheel::default());
         g.bench_function(format!("{real:?}/series"), |b| {
             b.iter(|| black_box(model.simulate(&r, dt, &RunOptions::default()).unwrap()))
         });
@@ -70,13 +49,7 @@ fn paper_case(c: &mut Criterion) {
             })
         });
     }
-    let model = Model::new(
-        &TrackModel::paper(Realisation::Modal),
-        &Wheel::default(),
-        &Contact::default(),
-        &Operating::default(),
-    )
-    .unwrap();
+    let model = paper_model(Realisation::Modal, &Wheel::default());
     g.bench_function("stability_check", |b| {
         b.iter(|| black_box(wheelrail::integrate::stability_limit(&model).unwrap()))
     });
@@ -102,7 +75,7 @@ fn wheel_modes(n: usize) -> WheelModes {
 fn flexible_wheel(c: &mut Criterion) {
     let dt = 2e-6;
     let n = 55_001;
-    let r = roughness(n, dt);
+    let r = roughness(n, dt, 0);
     let mut g = c.benchmark_group("paper_case_0.11s_wheel");
     g.throughput(Throughput::Elements((n - 1) as u64));
     g.sample_size(20);
@@ -115,13 +88,7 @@ fn flexible_wheel(c: &mut Criterion) {
             },
             ..Wheel::default()
         };
-        let model = Model::new(
-            &TrackModel::paper(Realisation::Modal),
-            &wheel,
-            &Contact::default(),
-            &Operating::default(),
-        )
-        .expect("paper model");
+        let model = paper_model(Realisation::Modal, &wheel);
         let mut ws = Workspace::new(&model);
         let opts = RunOptions {
             check_step: false,
@@ -144,19 +111,8 @@ fn flexible_wheel(c: &mut Criterion) {
 fn batched(c: &mut Criterion) {
     let dt = 2e-6;
     let n = 55_001;
-    let lanes: Vec<Vec<f64>> = (0..BATCH)
-        .map(|l| {
-            let r = roughness(n + 37 * l, dt);
-            r[37 * l..].to_vec()
-        })
-        .collect();
-    let model = Model::new(
-        &TrackModel::paper(Realisation::Modal),
-        &Wheel::default(),
-        &Contact::default(),
-        &Operating::default(),
-    )
-    .expect("paper model");
+    let lanes: Vec<Vec<f64>> = (0..BATCH).map(|l| roughness(n, dt, 37 * l)).collect();
+    let model = paper_model(Realisation::Modal, &Wheel::default());
     let opts = RunOptions {
         check_step: false,
         ..RunOptions::default()

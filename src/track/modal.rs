@@ -527,14 +527,8 @@ impl ModalTrack {
         // Where each output signal's chunks start: the signals do not decrease by construction
         // (`with_blocks` lays the blocks out in order), which `advance` relies on; checked in
         // debug builds, so by every `cargo test` that steps a track.
-        let mut runs = [chunks.len(); 4];
-        for s in (0..3).rev() {
-            runs[s] = chunks
-                .iter()
-                .position(|c| c.signal >= s)
-                .unwrap_or(runs[s + 1]);
-        }
         debug_assert!(chunks.windows(2).all(|w| w[0].signal <= w[1].signal));
+        let runs = [0, 1, 2, 3].map(|s| chunks.partition_point(|c| c.signal < s));
         ModalStep {
             chunks,
             runs,

@@ -97,7 +97,7 @@ pub(crate) const PASS_PIECES: usize = 11;
 /// Inlined at those eleven places, the pass made the batched loop ~33 KB of code; out of line the
 /// loop is ~25 KB and the pass's column loop one ~1 KB function. A step runs about as many
 /// instructions either way (~4,480 for eight lanes, callgrind), but a realisation ran in
-/// 0.82-0.88 of the time on a Zen 2 CPU (`docs/model.md`, "Batched stepping"). The arithmetic
+/// 0.82-0.92 of the time on a Zen 2 CPU (`docs/model.md`, "Batched stepping"). The arithmetic
 /// and its order are those of [`ModalStep::advance_lanes`] either way, so every lane keeps its
 /// bits.
 pub(crate) trait LaneVector: Vector<BATCH> {

@@ -37,8 +37,9 @@ import numpy as np
 
 import wheelrail
 from wheelrail import _core
-from wheelrail.roughness import CORRUGATED_140, generate
-from wheelrail.simulation import SETTLE, _kernel_args
+from wheelrail.excitation.roughness import CORRUGATED_140
+from wheelrail.excitation.synthesis import generate
+from wheelrail.simulation.run import SETTLE, _kernel_args
 
 DT = 2e-6
 DURATION = 0.11
@@ -113,7 +114,7 @@ def main():
     cores = len(os.sched_getaffinity(0))
     print(f"paper case: {STEPS} steps at dt = {DT:g} s; cores available: {cores}")
     print("load average before: {:.2f} {:.2f} {:.2f}".format(*os.getloadavg()))
-    model, _ = _kernel_args(100e3, 0.010, wheelrail.simulation.SPEED, True, None, None, None)
+    model, _ = _kernel_args(100e3, 0.010, wheelrail.simulation.run.SPEED, True, None, None, None)
     settle = round(SETTLE / DT)
     rows = np.stack([generate(CORRUGATED_140, DT, DURATION, seed=s) for s in range(LANES)])
     r = np.ascontiguousarray(rows[0])

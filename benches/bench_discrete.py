@@ -6,7 +6,7 @@ The paper case (Figure 8): W = 100 kN, delta = 10 mm, V = 140 km/h, 0.11 s at dt
 * the continuous track (Table 2, modal realisation; the package's default), and
 * ``DiscreteTrack.for_moving_wheel()`` (41 bays with 10 graded end bays, 12 elements per bay,
   Table 1 per support), the contact moving over it, with its causal modes up to
-  ``wheelrail.moving.MOVING_FMAX`` (7 kHz) and the static residual of the rest: the
+  ``wheelrail.track.moving.MOVING_FMAX`` (7 kHz) and the static residual of the rest: the
   recommended mode set (``docs/discrete.md``, "The moving wheel").
 
 The eigen-solve of the track is done once, before timing (it is cached on the track); the
@@ -28,8 +28,8 @@ import time
 
 import wheelrail as wr
 import wheelrail.simulation as simulation
-from wheelrail.discrete import DiscreteTrack
-from wheelrail.moving import MOVING_FMAX, kernel_modes
+from wheelrail.track.discrete import DiscreteTrack
+from wheelrail.track.moving import MOVING_FMAX, kernel_modes
 
 DT = 2e-6
 DURATION = 0.11

@@ -26,7 +26,8 @@ import time
 import numpy as np
 
 import wheelrail
-from wheelrail.roughness import CORRUGATED_140, generate
+from wheelrail.excitation.roughness import CORRUGATED_140
+from wheelrail.excitation.synthesis import generate
 
 DT = 2e-6
 DURATION = 0.11

@@ -1,4 +1,5 @@
-"""Time wheelrail.fitting.fit_receptance on the issue-4 round trip (target: <= 100 ms per fit).
+"""Time wheelrail.track.fitting.fit_receptance on the issue-4 round trip (target: <= 100 ms per
+fit).
 
 Each Table 2 response is sampled at 300 log-spaced points in 50-5000 Hz and refitted at its own
 orders with each method; every fit is repeated and min / median / max wall time printed, with the
@@ -22,7 +23,7 @@ for _var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
 import numpy as np  # noqa: E402  (after the BLAS thread pinning above)
 
 from wheelrail import TrackModel  # noqa: E402
-from wheelrail.fitting import FIT_METHODS, fit_receptance  # noqa: E402
+from wheelrail.track.fitting import FIT_METHODS, fit_receptance  # noqa: E402
 
 TARGET_S = 0.100
 

@@ -19,8 +19,9 @@ import time
 import numpy as np
 
 from wheelrail.cli import main as cli
-from wheelrail.defects import Profile, wheel_flat
-from wheelrail.impacts import impact_study, parse_speeds
+from wheelrail.cli._options import parse_speeds
+from wheelrail.excitation.defects import Profile, wheel_flat
+from wheelrail.studies.impacts import impact_study
 
 BUDGET = 30.0  # s, issue 12
 R = 0.46

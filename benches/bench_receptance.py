@@ -13,7 +13,7 @@ import time
 
 import numpy as np
 
-from wheelrail.receptance import TrackParameters, lateral_receptances, vertical_receptance
+from wheelrail.track.receptance import TrackParameters, lateral_receptances, vertical_receptance
 
 BUDGET_S = 1.0
 

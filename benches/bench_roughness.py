@@ -2,7 +2,8 @@
 
 Generates 0.11 s of CORRUGATED_140 roughness at dt = 2 us (55 001 samples from one 0.2 s,
 100 000-sample inverse FFT) and prints the min/median/max wall time, then the same for the
-inverse FFT alone (:func:`wheelrail.roughness.synthesise`) and for a direct sum of cosines over
+inverse FFT alone (:func:`wheelrail.excitation.synthesis.synthesise`) and for a direct sum of
+cosines over
 the same lines, the "slow sum of sines" the FFT replaces.
 
 Run: ``python benches/bench_roughness.py [repeats]``.
@@ -15,8 +16,8 @@ import time
 
 import numpy as np
 
-from wheelrail.roughness import (
-    CORRUGATED_140,
+from wheelrail.excitation.roughness import CORRUGATED_140
+from wheelrail.excitation.synthesis import (
     generate,
     line_amplitudes,
     period_samples,

@@ -344,8 +344,6 @@ def main():
     # solve_ivp on a short span, extrapolated per simulated second.
     from scipy.integrate import solve_ivp
 
-    from wheelrail.simulation import _kernel_args  # noqa: F401 (same defaults as simulate)
-
     mats, c, w = solve_ivp_rhs()
     sizes = [A.shape[0] for A, _ in mats]
     offs = np.cumsum([0, *sizes])

@@ -26,7 +26,7 @@ import time
 import numpy as np
 
 import wheelrail
-from wheelrail.montecarlo import STATISTICS
+from wheelrail.studies.montecarlo import STATISTICS
 
 DT = 2e-6
 DURATION = 0.11

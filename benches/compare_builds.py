@@ -31,8 +31,9 @@ from typing import Callable
 import numpy as np
 
 import wheelrail
-from wheelrail.roughness import CORRUGATED_140, generate
-from wheelrail.simulation import SETTLE, _kernel_args
+from wheelrail.excitation.roughness import CORRUGATED_140
+from wheelrail.excitation.synthesis import generate
+from wheelrail.simulation.run import SETTLE, _kernel_args
 
 DT = 2e-6
 DURATION = 0.11
@@ -61,7 +62,7 @@ def main() -> None:
     args = parser.parse_args()
     builds = (load(args.a), load(args.b))
 
-    model, _ = _kernel_args(100e3, 0.010, wheelrail.simulation.SPEED, True, None, None, None)
+    model, _ = _kernel_args(100e3, 0.010, wheelrail.simulation.run.SPEED, True, None, None, None)
     settle = round(SETTLE / DT)
     rows = np.stack([generate(CORRUGATED_140, DT, DURATION, seed=s) for s in range(LANES)])
     r = np.ascontiguousarray(rows[0])

@@ -25,7 +25,7 @@ import time
 
 import numpy as np
 
-from wheelrail.discrete import DiscreteTrack, ViscousDamping
+from wheelrail.track.discrete import DiscreteTrack, ViscousDamping
 
 F = np.geomspace(50.0, 5000.0, 200)
 POSITIONS = (0.0, 0.5)

@@ -15,8 +15,8 @@ def moving_track():
     tests/test_moving_ensemble.py): 21 bays with 4 graded end bays and 8 elements per bay,
     ~290 causal modes to 15 kHz.  Its eigen-solve (~10 s here) is cached on the object, so
     the modes are solved once per session."""
-    from wheelrail.discrete import DiscreteTrack
-    from wheelrail.moving import MOVING_FMAX
+    from wheelrail.track.discrete import DiscreteTrack
+    from wheelrail.track.moving import MOVING_FMAX
 
     t = DiscreteTrack(n_bays=21, end_bays=4, elements_per_bay=8)
     t.state_space_modes(fmax=MOVING_FMAX)

@@ -72,7 +72,8 @@ def report(errs: dict) -> str:
 
 
 def simulate_exact(sys, r: np.ndarray, dt: float) -> dict:
-    """A linear state-space model (``wheelrail.linear.state_space``) driven by r, discretised
+    """A linear state-space model (``wheelrail.analysis.linear.state_space``) driven by r,
+    discretised
     exactly for a roughness linear between samples (first-order hold, by one matrix exponential
     of the augmented system)."""
     a, b = np.asarray(sys.a), np.asarray(sys.b)

@@ -10,9 +10,10 @@ import numpy as np
 import pytest
 
 from wheelrail import Contact, InputError, SimulationError, TrackModel, _core
-from wheelrail.montecarlo import STATISTICS, ensemble
-from wheelrail.roughness import CORRUGATED_140, generate
-from wheelrail.simulation import _kernel_args
+from wheelrail.excitation.roughness import CORRUGATED_140
+from wheelrail.excitation.synthesis import generate
+from wheelrail.simulation.run import _kernel_args
+from wheelrail.studies.montecarlo import STATISTICS, ensemble
 
 DT = 2e-6
 DURATION = 0.02

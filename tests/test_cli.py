@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 from wheelrail import InputError, cli
-from wheelrail.reproduce import CASES
+from wheelrail.studies.reproduction import CASES
 
 # every file `wheelrail reproduce` writes
 REPRODUCE_FILES = [

@@ -1,4 +1,5 @@
-"""Tests of wheelrail.contact_filters: the CNOSSOS-EU table, the Hertz filter, filtered spectra."""
+"""Tests of wheelrail.excitation.contact_filters: the CNOSSOS-EU table, the Hertz filter, filtered
+spectra."""
 
 from __future__ import annotations
 
@@ -13,12 +14,13 @@ import scipy.special
 
 import wheelrail
 from wheelrail import InputError, contact_filter
-from wheelrail.contact_filters import cnossos_table, hertz_semi_axes
+from wheelrail.analysis.spectra import third_octave
+from wheelrail.excitation.contact_filters import cnossos_table, hertz_semi_axes
+from wheelrail.excitation.roughness import CORRUGATED_140, ISO3095_LIMIT
+from wheelrail.excitation.synthesis import generate
 from wheelrail.paper import CONTACT
-from wheelrail.roughness import CORRUGATED_140, ISO3095_LIMIT, generate
-from wheelrail.spectra import third_octave
 
-cf_module = importlib.import_module("wheelrail.contact_filters")
+cf_module = importlib.import_module("wheelrail.excitation.contact_filters")
 
 # A selection of the CNOSSOS-EU contact filter table (Directive (EU) 2015/996, Appendix G, as
 # amended by Delegated Directive (EU) 2021/1226), typed in by hand from the NoiseModelling

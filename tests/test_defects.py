@@ -1,4 +1,5 @@
-"""Tests of wheelrail.defects: built defects, the wheel-centre trajectory, series and CSV."""
+"""Tests of wheelrail.excitation.defects: built defects, the wheel-centre trajectory, series and
+CSV."""
 
 from __future__ import annotations
 
@@ -10,8 +11,9 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from wheelrail import InputError, defects
-from wheelrail.defects import Profile, dip, dipped_joint, step, wheel_flat
+from wheelrail import InputError
+from wheelrail.excitation import defects
+from wheelrail.excitation.defects import Profile, dip, dipped_joint, step, wheel_flat
 
 R = 0.46
 

@@ -1,4 +1,5 @@
-"""The rail on discrete sleepers (wheelrail.discrete): elements, receptance, statics, modes."""
+"""The rail on discrete sleepers (wheelrail.track.discrete): elements, receptance, statics,
+modes."""
 
 from __future__ import annotations
 
@@ -8,7 +9,7 @@ import numpy as np
 import pytest
 
 import wheelrail as wr
-from wheelrail.discrete import (
+from wheelrail.track.discrete import (
     DiscreteTrack,
     TrackModes,
     _element_mass,
@@ -16,7 +17,7 @@ from wheelrail.discrete import (
     _shape,
     pinned_pinned_frequency,
 )
-from wheelrail.receptance import TrackParameters
+from wheelrail.track.receptance import TrackParameters
 
 P = TrackParameters()
 F = np.geomspace(50.0, 5000.0, 60)
@@ -424,7 +425,7 @@ def test_bad_dispatch_and_frequency(small):
 def test_doctests():
     import doctest
 
-    from wheelrail import discrete
+    from wheelrail.track import discrete
 
     failures, _ = doctest.testmod(discrete, raise_on_error=False)
     assert failures == 0

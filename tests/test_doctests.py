@@ -7,6 +7,7 @@ from __future__ import annotations
 import doctest
 import importlib
 import inspect
+import os
 import pkgutil
 
 import numpy as np
@@ -14,38 +15,59 @@ import pytest
 
 import wheelrail
 
-#: Every public module of the package (the compiled _core and __main__ aside).
-MODULES = sorted(m.name for m in pkgutil.iter_modules(wheelrail.__path__) if m.name[0] != "_")
+#: Every module of the package (the compiled _core, __main__, the compat aliases and the
+#: subpackages' re-exporting __init__ files aside), by its name under wheelrail.
+MODULES = sorted(
+    m.name[len("wheelrail.") :]
+    for m in pkgutil.walk_packages(wheelrail.__path__, "wheelrail.")
+    if not m.ispkg and m.name.rpartition(".")[2] not in ("_core", "__main__", "_compat")
+)
+
+#: The public ones: no part of the name private.  Each must carry examples.
+PUBLIC = [name for name in MODULES if not any(part.startswith("_") for part in name.split("."))]
+
+
+def _has_examples(name: str) -> bool:
+    path = os.path.join(os.path.dirname(wheelrail.__file__), *name.split(".")) + ".py"
+    with open(path, encoding="utf-8") as handle:
+        return ">>>" in handle.read()
+
+
+#: The modules whose examples run: every public one, and the private ones that have examples.
+DOCTESTED = [name for name in MODULES if name in PUBLIC or _has_examples(name)]
 
 #: Public functions without an example of their own, and why.
 NO_EXAMPLE = {
     # writes ten PNGs from a full Reproduction (seconds of work): `wheelrail reproduce` and
     # tests/test_cli.py run it
-    "figures.write_figures",
+    "plot.paper.write_figures",
     # draws eight axes with matplotlib; tests/test_receptance.py draws them
-    "receptance.plot_receptances",
+    "plot.receptance.plot_receptances",
     # a fully checked Table 2 transfer function: tests/test_receptance.py compares it with the
     # track model's
-    "receptance.table2_response",
-    # compute the whole 920 mm wheel (11 harmonics, ~10 s) and write the shipped CSV / the
-    # docs' figures: tests/test_wheelfe.py regenerates harmonics and compares with the CSV
-    "wheelfe.write_wheel_920_csv",
-    "wheelfe.write_figures",
+    "track.receptance.table2_response",
     # draw an FE run's modes and shapes: tests/test_wheelfe.py::test_figures_draw draws them
-    "wheel_figures.modes_figure",
-    "wheel_figures.shapes_figure",
+    "plot.wheel.modes_figure",
+    "plot.wheel.shapes_figure",
     # draws a WheelComparison (eight simulations): tests/test_flexible.py draws it
-    "wheel_figures.comparison_figure",
+    "plot.wheel.comparison_figure",
 }
 
 
 def test_every_module_is_listed():
     # the list is built from the package, so a new module joins by itself; this checks the
     # discovery found the modules it must
-    assert {"simulation", "validation", "cli", "reproduce", "linear", "roughness"} <= set(MODULES)
+    assert {
+        "simulation.run",
+        "_validation",
+        "cli._commands",
+        "studies.reproduction",
+        "analysis.linear",
+        "excitation.roughness",
+    } <= set(MODULES)
 
 
-@pytest.mark.parametrize("name", MODULES)
+@pytest.mark.parametrize("name", DOCTESTED)
 def test_doctests(name, monkeypatch, tmp_path):
     monkeypatch.chdir(tmp_path)  # an example that writes files writes them here
     monkeypatch.setenv("MPLBACKEND", "Agg")
@@ -62,7 +84,7 @@ def test_doctests(name, monkeypatch, tmp_path):
     assert result.failed == 0, f"{result.failed} of {result.attempted} examples failed"
 
 
-@pytest.mark.parametrize("name", MODULES)
+@pytest.mark.parametrize("name", PUBLIC)
 def test_public_functions_have_examples(name):
     module = importlib.import_module(f"wheelrail.{name}")
     missing = []

@@ -15,14 +15,10 @@ from hypothesis import strategies as st
 
 import wheelrail
 from wheelrail import Contact, InputError, SimulationError, cli, simulate, third_octave
-from wheelrail.montecarlo import (
-    BAND_OUTPUTS,
-    STATISTICS,
-    ensemble,
-    realisation_seed,
-)
-from wheelrail.roughness import CORRUGATED_140, generate, synthesise
-from wheelrail.spectra import fft_length
+from wheelrail.analysis.spectra import fft_length
+from wheelrail.excitation.roughness import CORRUGATED_140
+from wheelrail.excitation.synthesis import generate, synthesise
+from wheelrail.studies.montecarlo import BAND_OUTPUTS, STATISTICS, ensemble, realisation_seed
 
 # Short runs: 10,000 RK4 steps each, statistics over the last 7,501 samples.
 SHORT = {"duration": 0.02, "settle": 0.005, "progress": False}
@@ -221,7 +217,8 @@ def test_simulate_reruns_a_realisation_with_the_same_statistics(kept):
 def test_default_settle_is_shared():
     # One constant: simulate(), ensemble() and reproduce use wheelrail.paper.SETTLE, so
     # simulate(ens.roughness(i), ens.dt) with the defaults reproduces ensemble statistics.
-    from wheelrail import paper, reproduce
+    from wheelrail import paper
+    from wheelrail.studies import reproduction as reproduce
 
     ens = ensemble(2, seed=3, duration=0.03, progress=False)
     assert ens.settle == paper.SETTLE == reproduce.DEFAULT_SETTLE
@@ -327,7 +324,7 @@ def test_plot_percentiles(kept):
 
 
 def test_matplotlib_is_imported_lazily():
-    code = "import sys, wheelrail.montecarlo; print('matplotlib' in sys.modules)"
+    code = "import sys, wheelrail.studies.montecarlo; print('matplotlib' in sys.modules)"
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "False"
 

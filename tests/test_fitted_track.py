@@ -63,7 +63,7 @@ def test_stability_check_of_a_fitted_track_terminates():
 
 def test_fitted_track_runs_and_matches_its_own_transfer_functions():
     # The linear-limit check of test_linear_vs_kernel, on the fitted track: the kernel's measured
-    # transfer functions at the multi-sine lines agree with wheelrail.linear on the same
+    # transfer functions at the multi-sine lines agree with wheelrail.analysis.linear on the same
     # TrackModel within 0.05 dB and 0.5 deg (the RK4 budget there is ~0.002 dB).
     lk = _sibling("test_linear_vs_kernel")
     tm = fitted("invfreqs")

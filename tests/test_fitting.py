@@ -1,4 +1,4 @@
-"""Tests of wheelrail.fitting: rational fits of receptances, section 3, eq. (1)."""
+"""Tests of wheelrail.track.fitting: rational fits of receptances, section 3, eq. (1)."""
 
 from __future__ import annotations
 
@@ -9,17 +9,15 @@ from hypothesis import strategies as st
 
 import wheelrail
 from wheelrail import InputError, TrackModel, TransferFunction
-from wheelrail.fitting import (
-    CSV_COLUMNS,
+from wheelrail.track.fitting import (
     FIT_METHODS,
-    PAPER_ORDERS,
     FitQuality,
     fit_receptance,
     fit_track,
     fit_track_csv,
-    read_receptance_csv,
-    write_receptance_csv,
 )
+from wheelrail.track.model import PAPER_ORDERS
+from wheelrail.track.receptance_csv import CSV_COLUMNS, read_receptance_csv, write_receptance_csv
 
 # The acceptance band and sampling of issue 4: 300 log-spaced points in 50-5000 Hz.
 F = np.geomspace(50.0, 5000.0, 300)

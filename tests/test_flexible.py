@@ -8,8 +8,8 @@ import pytest
 
 import wheelrail as wr
 from wheelrail.cli import build_parser
-from wheelrail.flexible import COMPARED_SERIES, compare_wheels
-from wheelrail.reproduce import CASES
+from wheelrail.studies.reproduction import CASES
+from wheelrail.studies.wheel_comparison import COMPARED_SERIES, compare_wheels
 
 SHORT = dict(duration=0.04, settle=0.01, cases=CASES[:2])  # two cases, 0.03 s analysed
 
@@ -54,7 +54,7 @@ def test_lateral_force_off_is_reported_as_zero_not_nan(tmp_path):
     # The Figure 12 case has f_l = 0 with either wheel: its f_l change is undefined (None, and
     # "(f_l = 0)" in the table), never NaN; the figure of all cases draws.
     pytest.importorskip("matplotlib")
-    from wheelrail.wheel_figures import comparison_figure
+    from wheelrail.plot.wheel import comparison_figure
 
     cmp = compare_wheels(duration=0.03, settle=0.01, cases=(CASES[0], CASES[3]))
     off = CASES[3].key

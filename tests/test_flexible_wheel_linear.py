@@ -3,7 +3,8 @@
 A wheel with three modes - mainly vertical, mainly lateral, and one with both radial and axial
 motion at the contact - is run through ``wheelrail.simulate()`` under a small multi-sine roughness
 (0.02 um per line, 16 lines from 100 Hz to 3.98 kHz); the transfer functions f_v/r and f_l/r
-measured at the lines must agree with ``wheelrail.linear.transfer_functions`` (which sees the
+measured at the lines must agree with ``wheelrail.analysis.linear.transfer_functions`` (which sees
+the
 wheel only through its 2 x 2 contact receptance, :func:`wheelrail.wheel_receptances`) within
 0.05 dB and 0.5 deg, at offsets 0, 10 and 30 mm.
 
@@ -23,7 +24,7 @@ import numpy as np
 import pytest
 
 import wheelrail
-from wheelrail.linear import state_space, transfer_functions
+from wheelrail.analysis.linear import state_space, transfer_functions
 
 import multisine as ms
 

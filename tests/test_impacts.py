@@ -1,4 +1,4 @@
-"""Tests of wheelrail.impacts: impact studies of defects through the kernel, and the CLI."""
+"""Tests of wheelrail.studies.impacts: impact studies of defects through the kernel, and the CLI."""
 
 from __future__ import annotations
 
@@ -11,11 +11,12 @@ import pytest
 import wheelrail as wr
 from wheelrail import InputError
 from wheelrail.cli import main
-from wheelrail.defects import dip, wheel_flat
-from wheelrail.impacts import impact_study, parse_speeds
-from wheelrail.parameters import Wheel
+from wheelrail.cli._options import parse_speeds
+from wheelrail.excitation.defects import dip, wheel_flat
+from wheelrail.studies.impacts import impact_study
+from wheelrail.wheel.parameters import Wheel
 
-impacts = importlib.import_module("wheelrail.impacts")
+impacts = importlib.import_module("wheelrail.studies.impacts")
 
 FLAT = wheel_flat(0.05)
 
@@ -160,7 +161,7 @@ def test_time_out_of_contact_is_counted_at_the_step_each_speed_ran_with():
     # At 40 km/h the step rule cuts dt = 1 us to 0.35 of the stability limit (0.85 us): the time
     # out of contact must be counted in those steps, so it agrees with a run at a step five times
     # finer.  2 % is a few samples of the ~0.27 ms out of contact at the coarse step.
-    flat = wr.defects.wheel_flat(0.05)
+    flat = wr.excitation.defects.wheel_flat(0.05)
     coarse = wr.impact_study(flat, [40 / 3.6], dt=1e-6)
     fine = wr.impact_study(flat, [40 / 3.6], dt=2e-7)
     assert coarse.time_steps[0] < 1e-6  # the rule did cut the step
@@ -168,7 +169,7 @@ def test_time_out_of_contact_is_counted_at_the_step_each_speed_ran_with():
 
 
 def test_the_rolling_radius_is_the_wheel_defects_own():
-    flat = wr.defects.wheel_flat(0.05, wheel_radius=0.3)
+    flat = wr.excitation.defects.wheel_flat(0.05, wheel_radius=0.3)
     study = wr.impact_study(flat, [50 / 3.6], dt=2e-6)
     explicit = wr.impact_study(flat, [50 / 3.6], dt=2e-6, wheel_radius=0.3)
     assert study.peak_vertical_force[0] == explicit.peak_vertical_force[0]

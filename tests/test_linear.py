@@ -1,4 +1,5 @@
-"""Tests of the linear frequency-domain model, wheelrail.linear, against independent references.
+"""Tests of the linear frequency-domain model, wheelrail.analysis.linear, against independent
+references.
 
 The references are written here from the equations of section 4 (docs/linear.md), by routes other
 than the module's 8x8 assembly: closed forms for the uncoupled cases, the reduction of the lateral
@@ -14,14 +15,14 @@ from hypothesis import strategies as st
 
 import wheelrail
 from wheelrail import Contact, InputError, TrackModel, TransferFunction, Wheel
-from wheelrail.linear import (
+from wheelrail._validation import OFFSET_LIMIT, SERVICE_SPEED
+from wheelrail.analysis.linear import (
     RESPONSES,
     creep_damping,
     hertz_stiffness,
     state_space,
     transfer_functions,
 )
-from wheelrail.validation import OFFSET_LIMIT, SERVICE_SPEED
 
 W = 100e3
 V = 140.0 / 3.6
@@ -277,7 +278,7 @@ def test_energy_balance(delta):
 @given(
     load=st.floats(5e3, 300e3),
     # the whole valid domain: offsets on the rail head, speeds up to the service maximum
-    # (wheelrail.validation refuses offsets beyond OFFSET_LIMIT, warns above SERVICE_SPEED)
+    # (wheelrail._validation refuses offsets beyond OFFSET_LIMIT, warns above SERVICE_SPEED)
     delta=st.floats(-OFFSET_LIMIT, OFFSET_LIMIT),
     speed=st.floats(5.0, SERVICE_SPEED),
     f=st.floats(30.0, 6000.0),
@@ -354,7 +355,7 @@ def test_result_object():
     with pytest.raises(AttributeError):
         tf.load = 1.0
     assert (tf.load, tf.offset, tf.speed, tf.lateral) == (W, 0.03, V, True)
-    assert wheelrail.linear.transfer_functions is transfer_functions
+    assert wheelrail.analysis.linear.transfer_functions is transfer_functions
     assert "LinearResponse" in repr(tf)
 
 

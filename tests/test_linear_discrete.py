@@ -1,4 +1,5 @@
-"""The linear model on a rail on discrete sleepers (wheelrail.linear with track=DiscreteTrack)."""
+"""The linear model on a rail on discrete sleepers (wheelrail.analysis.linear with
+track=DiscreteTrack)."""
 
 from __future__ import annotations
 
@@ -6,10 +7,10 @@ import numpy as np
 import pytest
 
 import wheelrail as wr
-from wheelrail.discrete import DiscreteTrack
-from wheelrail.linear import state_space, transfer_functions
-from wheelrail.receptance import lateral_receptances
+from wheelrail.analysis.linear import state_space, transfer_functions
 from wheelrail.track import TrackModel, TransferFunction
+from wheelrail.track.discrete import DiscreteTrack
+from wheelrail.track.receptance import lateral_receptances
 
 F = np.geomspace(50.0, 5000.0, 40)
 

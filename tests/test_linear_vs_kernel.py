@@ -2,7 +2,7 @@
 
 A small multi-sine roughness (0.1 um per line, 16 lines from 100 Hz to 3.98 kHz) is run through
 ``wheelrail.simulate()``; the transfer function measured at each line must agree with
-``wheelrail.linear`` within 0.05 dB and 0.5 degrees, for offsets of 10 and 30 mm.
+``wheelrail.analysis.linear`` within 0.05 dB and 0.5 degrees, for offsets of 10 and 30 mm.
 
 Measurement design (docs/linear.md, "Checking the kernel"):
 
@@ -32,7 +32,7 @@ import numpy as np
 import pytest
 
 import wheelrail
-from wheelrail.linear import RESPONSES, state_space, transfer_functions
+from wheelrail.analysis.linear import RESPONSES, state_space, transfer_functions
 
 import multisine as ms
 

@@ -2,7 +2,8 @@
 
 References, each independent of the time stepping:
 
-* the linear frequency-domain model (:mod:`wheelrail.linear`) with the discrete track's modal
+* the linear frequency-domain model (:mod:`wheelrail.analysis.linear`) with the discrete track's
+modal
   receptance at a fixed contact position (:meth:`StateSpaceModes.receptance`);
 * the static finite-element solution (:meth:`DiscreteTrack.static_receptance`), and a finer
   mesh for the local (clamped-element) flexibility;
@@ -19,9 +20,9 @@ import numpy as np
 import pytest
 
 import wheelrail as wr
-from wheelrail.discrete import DiscreteTrack
-from wheelrail.linear import hertz_stiffness, state_space, transfer_functions
-from wheelrail.moving import MOVING_FMAX, local_flexibility
+from wheelrail.analysis.linear import hertz_stiffness, state_space, transfer_functions
+from wheelrail.track.discrete import DiscreteTrack
+from wheelrail.track.moving import MOVING_FMAX, local_flexibility
 
 W = 100e3
 M_WHEEL = 595.0
@@ -83,7 +84,7 @@ def test_static_start_is_an_equilibrium(track, x):
 
 
 class _Receptance:
-    """A vertical 'transfer function' for wheelrail.linear: the discrete track's modal
+    """A vertical 'transfer function' for wheelrail.analysis.linear: the discrete track's modal
     receptance at a fixed position."""
 
     def __init__(self, modes, position):
@@ -97,7 +98,8 @@ class _Receptance:
 @pytest.mark.parametrize("f0", [300.0, 1060.0, 2000.0])
 def test_fixed_contact_is_the_linear_model(track, x, f0):
     # V = 0 at a fixed position: the small-amplitude response to a sinusoidal roughness against
-    # the linear frequency-domain model (wheelrail.linear, offset and lateral coupling as the
+    # the linear frequency-domain model (wheelrail.analysis.linear, offset and lateral coupling as
+    # the
     # paper's) with H_v the discrete track's modal receptance there (kept modes + residual).
     # The start-up transient decays with the least damped mode, the pinned-pinned one (1048 Hz,
     # zeta = 0.0063 with the viscous pads referred to 1060 Hz: 42 1/s); after 0.1 s it is

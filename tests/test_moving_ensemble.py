@@ -3,7 +3,7 @@
 References: each realisation's own :func:`wheelrail.simulate` run on the same discrete track
 (the full recording, whose statistics the kernel computes afterwards from the series), numpy on
 those series, :func:`wheelrail.third_octave` on them, and the roughness of
-:func:`wheelrail.roughness.generate` (the same spectrum and seed, numpy's own FFT).
+:func:`wheelrail.excitation.synthesis.generate` (the same spectrum and seed, numpy's own FFT).
 """
 
 from __future__ import annotations
@@ -15,9 +15,10 @@ import pytest
 
 import wheelrail as wr
 from wheelrail import Contact, InputError, SimulationError, ensemble, simulate, third_octave
-from wheelrail.discrete import DiscreteTrack
-from wheelrail.montecarlo import BAND_OUTPUTS, STATISTICS
-from wheelrail.roughness import CORRUGATED_140, generate
+from wheelrail.excitation.roughness import CORRUGATED_140
+from wheelrail.excitation.synthesis import generate
+from wheelrail.studies.montecarlo import BAND_OUTPUTS, STATISTICS
+from wheelrail.track.discrete import DiscreteTrack
 
 # 10,000 steps per realisation; the contact runs 0.78 m of the 3.9 m free rail ahead of it.
 SHORT = {"duration": 0.02, "settle": 0.005, "progress": False}
@@ -86,7 +87,7 @@ def test_band_levels_are_third_octave_of_the_analysed_record(ens, moving_track):
     # moving kernel's series, which are bit-identical to simulate()'s (test above), so the
     # levels are the same numbers; any difference would be a wrong record, window or reference.
     b = ens.band_start
-    assert b == ens.samples - wr.spectra.fft_length(ens.samples - 2500)
+    assert b == ens.samples - wr.analysis.spectra.fft_length(ens.samples - 2500)
     for i in range(ens.n):
         res = simulate(
             ens.roughness(i), ens.dt, track=moving_track, position=X, settle=SHORT["settle"]

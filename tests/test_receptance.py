@@ -1,4 +1,4 @@
-"""Tests of wheelrail.receptance: the physical track receptances of section 2."""
+"""Tests of wheelrail.track.receptance: the physical track receptances of section 2."""
 
 from __future__ import annotations
 
@@ -14,9 +14,9 @@ from scipy.integrate import quad, quad_vec
 from scipy.signal import argrelextrema
 
 from wheelrail import InputError, TrackModel
-from wheelrail.fitting import fit_receptance
 from wheelrail.paper import TABLE1
-from wheelrail.receptance import (
+from wheelrail.track.fitting import fit_receptance
+from wheelrail.track.receptance import (
     WEB_BENDING_FACTOR,
     TrackParameters,
     _expm,
@@ -781,7 +781,7 @@ def test_plot_receptances() -> None:
     mpl.use("Agg")
     import matplotlib.pyplot as plt
 
-    from wheelrail.receptance import plot_receptances
+    from wheelrail.plot.receptance import plot_receptances
 
     fig = plot_receptances(np.geomspace(50.0, 5000.0, 50))
     try:

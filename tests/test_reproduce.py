@@ -1,4 +1,5 @@
-"""Tests of wheelrail.reproduce: the paper's cases, and findings a-i computed from the data.
+"""Tests of wheelrail.studies.reproduction: the paper's cases, and findings a-i computed from the
+data.
 
 The findings are checked by doctoring: a result (or a spectrum) is replaced by one built to make
 the finding PASS or FAIL, and the verdict must follow the data.
@@ -13,7 +14,8 @@ import numpy as np
 import pytest
 
 from wheelrail import InputError, SimulationResult
-from wheelrail import reproduce as rp
+from wheelrail.studies import findings
+from wheelrail.studies import reproduction as rp
 
 DT = 4e-6  # coarser than the paper's 2 us: keeps CI fast, still stable (limit 8.6 us)
 DURATION = 0.06  # 0.05 s after settling: 20 Hz lines, bands from 100 Hz
@@ -237,11 +239,11 @@ def test_missing_case_is_an_input_error(cases):
 
 def test_band_spectra_of_a_short_record_start_at_a_resolvable_band(cases, spectra):
     s = spectra["d10_w100"]
-    assert set(rp.SPECTRUM_SERIES) <= set(s)
+    assert set(findings.SPECTRUM_SERIES) <= set(s)
     # 0.05 s record: 20 Hz lines; the 50-80 Hz bands hold no line, 100 Hz is the first
     assert s["centres"][0] == 100.0
     assert s["centres"][-1] == 5000.0
-    assert all(np.all(np.isfinite(s[k])) for k in rp.SPECTRUM_SERIES)
+    assert all(np.all(np.isfinite(s[k])) for k in findings.SPECTRUM_SERIES)
 
 
 def test_reproduce_writes_summaries_without_figures(tmp_path):
@@ -282,7 +284,7 @@ def test_docs_table_is_the_registry_definitions():
         pytest.skip("docs/ is not next to the tests (not a source checkout)")
     with open(path, encoding="utf-8") as handle:
         text = handle.read()
-    for f in rp.FINDINGS.values():
+    for f in findings.FINDINGS.values():
         row = f"| {f.key} | {f.title} | {f.definition.replace('|', chr(92) + '|')} |"
         assert row in text, row
 
@@ -293,7 +295,7 @@ def test_band_spectra_of_a_decimated_run_use_the_kept_sample_spacing():
     # 5 kHz and holds nothing above its 125 kHz Nyquist frequency worth a band, so the levels
     # agree with the full run's within 0.5 dB (aliasing and the window's edge).
     import wheelrail as wr
-    from wheelrail.reproduce import band_spectra
+    from wheelrail.studies.reproduction import band_spectra
 
     r = wr.generate(wr.CORRUGATED_140, 2e-6, 0.05, seed=1, fade_in=0.005)
     full = band_spectra(wr.simulate(r, 2e-6), settle=0.01)

@@ -1,4 +1,4 @@
-"""Tests of wheelrail.roughness: spectra, the section 5 generator, profiles and CSV."""
+"""Tests of wheelrail.excitation.roughness: spectra, the section 5 generator, profiles and CSV."""
 
 from __future__ import annotations
 
@@ -11,12 +11,17 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import wheelrail
-from wheelrail import InputError, roughness
-from wheelrail.roughness import (
+from wheelrail import InputError
+from wheelrail._validation import SERVICE_SPEED
+from wheelrail.analysis.spectra import band_edges, exact_centre, third_octave
+from wheelrail.excitation import roughness
+from wheelrail.excitation.roughness import (
     CORRUGATED_140,
     DEFAULT_SPEED,
     ISO3095_LIMIT,
     RoughnessSpectrum,
+)
+from wheelrail.excitation.synthesis import (
     from_profile,
     generate,
     line_amplitudes,
@@ -24,8 +29,6 @@ from wheelrail.roughness import (
     random_phases,
     synthesise,
 )
-from wheelrail.spectra import band_edges, exact_centre, third_octave
-from wheelrail.validation import SERVICE_SPEED
 
 # Issue 5's tables, as specified.
 CORRUGATED_TABLE = {
@@ -90,7 +93,8 @@ def test_frequency_wavelength_conversion():
     np.testing.assert_allclose(s.centre_wavelengths(), DEFAULT_SPEED / f, rtol=1e-15)
     np.testing.assert_allclose(s.centre_frequencies(), f, rtol=1e-15)
     np.testing.assert_allclose(s.centre_frequencies(2 * DEFAULT_SPEED), 2 * f, rtol=1e-15)
-    # at its own speed the edges are bit-identical to the analysis bands of wheelrail.spectra
+    # at its own speed the edges are bit-identical to the analysis bands of
+    # wheelrail.analysis.spectra
     lower, upper = band_edges(s.bands)
     np.testing.assert_array_equal(s.band_edges(), np.append(lower, upper[-1]))
     # ISO 3095's 31.5 mm band (exact 10**-1.5 m) at 140 km/h lies at V / 0.0316 m = 1229.8 Hz

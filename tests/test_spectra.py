@@ -1,4 +1,4 @@
-"""Tests of wheelrail.spectra: IEC 61260-1 bands and one-third-octave analysis."""
+"""Tests of wheelrail.analysis.spectra: IEC 61260-1 bands and one-third-octave analysis."""
 
 from __future__ import annotations
 
@@ -10,8 +10,9 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import wheelrail
-from wheelrail import InputError, spectra
-from wheelrail.spectra import (
+from wheelrail import InputError
+from wheelrail.analysis import spectra
+from wheelrail.analysis.spectra import (
     band_edges,
     band_number,
     exact_centre,
@@ -209,7 +210,7 @@ def test_bad_input_names_the_parameter(kwargs, name):
 
 def test_exported_from_package():
     assert wheelrail.third_octave is third_octave
-    assert wheelrail.spectra is spectra
+    assert wheelrail.analysis.spectra is spectra
 
 
 # ------------------------------------------------------------------------ window="hann"

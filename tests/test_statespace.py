@@ -1,4 +1,5 @@
-"""Causal (viscous) damping of the discrete track and its state-space modes (wheelrail.statespace).
+"""Causal (viscous) damping of the discrete track and its state-space modes
+(wheelrail.track.statespace).
 
 References independent of the modal code: the closed-form eigenvalues of one DOF, the roots of
 the characteristic polynomial of two DOFs, the direct sparse frequency-domain solve, the static
@@ -14,9 +15,9 @@ import scipy.signal
 import scipy.sparse.linalg
 
 import wheelrail as wr
-from wheelrail.discrete import DiscreteTrack, ViscousDamping, support_resonances
-from wheelrail.receptance import TrackParameters
-from wheelrail.statespace import StateSpaceModes, quadratic_modes
+from wheelrail.track.discrete import DiscreteTrack, ViscousDamping, support_resonances
+from wheelrail.track.receptance import TrackParameters
+from wheelrail.track.statespace import StateSpaceModes, quadratic_modes
 
 F = np.geomspace(50.0, 5000.0, 80)
 
@@ -362,7 +363,7 @@ def test_default_fmax_for_the_moving_wheel(small, small_modes):
     # for_moving_wheel track measures 0.57 dB max over 200 frequencies, docs/discrete.md; this
     # one 0.35 dB on 80); |lam| dt at dt = 2 us is far inside the RK4 stability bound (2.8)
     ss = small.state_space_modes()
-    assert ss.omega_max == 2 * np.pi * wr.discrete.DEFAULT_STATE_SPACE_FMAX
+    assert ss.omega_max == 2 * np.pi * wr.track.discrete.DEFAULT_STATE_SPACE_FMAX
     assert ss.n_modes < small_modes.n_modes
     assert ss.max_abs_lam * 2e-6 < 0.09
     for x in (0.0, 0.5):
@@ -434,7 +435,7 @@ def test_the_mirror_split_gives_the_full_problem(small):
     # a periodic track is symmetric about its centre: the dense eigenproblem splits into its
     # symmetric and antisymmetric halves (a quarter of the work).  Same eigenvalues and the
     # same receptance as the unsplit 2n problem, and a random track is not split
-    from wheelrail.statespace import _commutes
+    from wheelrail.track.statespace import _commutes
 
     k, _ = small.stiffness_matrices()
     m, c = small.mass_matrix(), small.damping_matrix()

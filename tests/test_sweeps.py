@@ -11,8 +11,8 @@ import pytest
 
 import wheelrail
 from wheelrail import Contact, InputError, TrackModel, cli, third_octave
-from wheelrail.montecarlo import BAND_OUTPUTS, STATISTICS, ensemble
-from wheelrail.sweeps import PARAMETERS, STATISTIC_UNITS, parse_axis, point_seed, sweep
+from wheelrail.studies.montecarlo import BAND_OUTPUTS, STATISTICS, ensemble
+from wheelrail.studies.sweeps import PARAMETERS, STATISTIC_UNITS, parse_axis, point_seed, sweep
 
 # Short runs: 10,000 RK4 steps each, statistics over the last 7,501 samples (as test_ensemble).
 SHORT = {"duration": 0.02, "settle": 0.005}
@@ -224,7 +224,9 @@ def test_netcdf_round_trip(res, tmp_path):
 def test_netcdf3_through_scipy(res, tmp_path, monkeypatch):
     # the backend that is always there (scipy, a base dependency): netCDF3, seeds as text
     xr = pytest.importorskip("xarray")
-    monkeypatch.setattr(sys.modules["wheelrail.sweeps"], "_has_engine", lambda e: e == "scipy")
+    monkeypatch.setattr(
+        sys.modules["wheelrail.studies.sweep_result"], "_has_engine", lambda e: e == "scipy"
+    )
     path = res.write(tmp_path / "three")
     with xr.open_dataset(path, engine="scipy") as back:
         np.testing.assert_array_equal(back.ok.values, res.statistics["ok"])
@@ -421,9 +423,10 @@ def test_command_line_bad_axes(tmp_path, capsys, argv, needle):
 def test_exported():
     assert wheelrail.sweep is sweep
     # the modules are named apart from the functions they export, so that neither
-    # `import wheelrail.sweeps as m` nor `import wheelrail.contact_filters as m` gets a function
-    import wheelrail.contact_filters as cf
-    import wheelrail.sweeps as sw
+    # `import wheelrail.studies.sweeps as m` nor `import wheelrail.excitation.contact_filters as m`
+    # gets a function
+    import wheelrail.excitation.contact_filters as cf
+    import wheelrail.studies.sweeps as sw
 
     assert sw.sweep is sweep and cf.contact_filter is wheelrail.contact_filter
     assert "sweep" in wheelrail.__all__ and "SweepResult" in wheelrail.__all__

@@ -1,4 +1,4 @@
-"""One validation for every public function (wheelrail.validation): the same bad value is refused
+"""One validation for every public function (wheelrail._validation): the same bad value is refused
 with the same message, "name: what is wrong, got value", by every entry point; the linear model
 and the kernel accept and refuse the same parameter sets; values typed in the wrong unit are
 caught where they happen, naming the parameter and its unit."""
@@ -15,8 +15,10 @@ import numpy as np
 import pytest
 
 import wheelrail as wr
-from wheelrail import Contact, InputError, TrackModel, Wheel, _core, linear, validation
-from wheelrail.simulation import _layout
+from wheelrail import Contact, InputError, TrackModel, Wheel, _core
+from wheelrail import _validation as validation
+from wheelrail.analysis import linear
+from wheelrail.simulation._kernel import _layout
 
 DT = 2e-6
 R = np.zeros(200)  # a short, flat roughness: the tests are about the refusal, not the run
@@ -125,17 +127,20 @@ def test_scalar_and_array_checks_share_the_grammar(call, parameter):
 
 
 def test_no_module_raises_input_error_outside_the_validation_module():
-    """Every InputError of the Python package is built by wheelrail.validation (one grammar,
+    """Every InputError of the Python package is built by wheelrail._validation (one grammar,
     .parameter and .reason set, through errors.input_error): no other module constructs one."""
     root = os.path.dirname(wr.__file__)
     offenders = []
-    for name in sorted(os.listdir(root)):
-        # errors.input_error is the one constructor; validation builds every error with it
-        if name.endswith(".py") and name not in ("validation.py", "errors.py"):
-            with open(os.path.join(root, name), encoding="utf-8") as handle:
+    for folder, _, files in sorted(os.walk(root)):
+        for name in sorted(files):
+            rel = os.path.relpath(os.path.join(folder, name), root)
+            # errors.input_error is the one constructor; _validation builds every error with it
+            if not name.endswith(".py") or rel in ("_validation.py", "errors.py"):
+                continue
+            with open(os.path.join(folder, name), encoding="utf-8") as handle:
                 for number, line in enumerate(handle, 1):
                     if "InputError(" in line:
-                        offenders.append(f"{name}:{number}: {line.strip()}")
+                        offenders.append(f"{rel}:{number}: {line.strip()}")
     assert not offenders, "\n".join(offenders)
 
 

@@ -148,7 +148,7 @@ def test_csv_round_trip_is_bit_exact(tmp_path):
     assert np.array_equal(back.nodal_diameters, modes.nodal_diameters)
     assert back.radius == modes.radius
     header = [line for line in path.read_text().splitlines() if not line.startswith("#")][0]
-    assert header == ",".join(wr.wheelmodes.CSV_COLUMNS)
+    assert header == ",".join(wr.wheel.modes.CSV_COLUMNS)
 
 
 def test_zero_coupling_modes_give_the_rigid_wheels_results():
@@ -187,7 +187,8 @@ def test_stable_time_step_sees_the_modes():
 def test_doctests():
     import doctest
 
-    from wheelrail import parameters, wheelmodes
+    from wheelrail.wheel import modes as wheelmodes
+    from wheelrail.wheel import parameters
 
     for module in (wheelmodes, parameters):
         failures, attempted = doctest.testmod(module, raise_on_error=False)

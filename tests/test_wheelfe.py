@@ -1,4 +1,4 @@
-"""The axisymmetric finite-element wheel (wheelrail.wheelfe) against Kirchhoff plate theory, the
+"""The axisymmetric finite-element wheel (wheelrail.wheel.fe) against Kirchhoff plate theory, the
 shipped 920 mm wheel's CSV against a recomputation, and the input checks."""
 
 from __future__ import annotations
@@ -13,7 +13,8 @@ from scipy.special import iv, ivp, jv, jvp, kv, kvp, yv, yvp
 
 import wheelrail as wr
 
-wheelfe = pytest.importorskip("wheelrail.wheelfe", exc_type=ImportError)
+wheelfe = pytest.importorskip("wheelrail.wheel.fe", exc_type=ImportError)
+section_920 = pytest.importorskip("wheelrail.wheel.section_920", exc_type=ImportError)
 
 STEEL = {"E": 2.1e11, "nu": 0.3, "rho": 7850.0}
 A, B, H = 0.1, 0.45, 0.005  # the annular plate: inner (clamped) and outer (free) radius, thickness
@@ -169,8 +170,8 @@ def test_contact_angle_rotates_the_contact_axes():
 def test_shipped_csv_is_what_wheel_920_modes_computes():
     shipped = wr.wheel_920()
     harmonics = [0, 2, 5]
-    fresh = wheelfe.wheel_920_modes(harmonics=harmonics)
-    assert shipped.radius == fresh.radius == wheelfe.WHEEL_920.contact[0]
+    fresh = section_920.wheel_920_modes(harmonics=harmonics)
+    assert shipped.radius == fresh.radius == section_920.WHEEL_920.contact[0]
     assert shipped.frequencies.max() <= 6000.0
     assert set(shipped.nodal_diameters.tolist()) >= set(range(0, 9))
     sel = np.isin(shipped.nodal_diameters, harmonics)
@@ -194,7 +195,7 @@ def test_wheel_920_is_plausible():
     # diameters and no nodal circle lie near where published modes of 920 mm wheels are
     # (Thompson 1993, 2009: n = 2 near 350-400 Hz, n = 3 near 1 kHz, then roughly 1.8, 2.7,
     # 3.6 kHz).  15 %: the section is representative, and real wheels differ by about that.
-    result = wheelfe._wheel_920(harmonics=range(2, 7))
+    result = section_920._wheel_920(harmonics=range(2, 7))
     assert 300.0 < result.mass < 400.0
     m = result.modes
     firsts = [
@@ -260,7 +261,7 @@ def test_a_closed_outline_list_is_accepted():
 def test_doctests():
     import doctest
 
-    from wheelrail import wheels
+    from wheelrail.wheel import shipped as wheels
 
     for module in (wheelfe, wheels):
         failures, _ = doctest.testmod(module, raise_on_error=False)
@@ -273,7 +274,7 @@ def test_base_install_loads_the_shipped_wheel_without_scikit_fem():
 
     code = (
         "import sys, wheelrail as wr; m = wr.wheel_920(); "
-        "print(len(m), 'skfem' in sys.modules, 'wheelrail.wheelfe' in sys.modules)"
+        "print(len(m), 'skfem' in sys.modules, 'wheelrail.wheel.fe' in sys.modules)"
     )
     out = subprocess.run(
         [sys.executable, "-c", code], capture_output=True, text=True, check=True
@@ -283,7 +284,7 @@ def test_base_install_loads_the_shipped_wheel_without_scikit_fem():
 
 def test_figures_draw(plate_runs, tmp_path):
     pytest.importorskip("matplotlib")
-    from wheelrail import wheel_figures
+    from wheelrail.plot import wheel as wheel_figures
 
     run = plate_runs[0.005]
     paths = [
@@ -304,7 +305,7 @@ def test_modal_sum_at_the_contact_equals_the_direct_harmonic_solution(gamma):
     import scipy.sparse.linalg as spla
     from skfem import Basis, ElementTriP2, MeshTri
 
-    w = wheelfe.WHEEL_920
+    w = section_920.WHEEL_920
     fe = wheelfe.analyse(
         w.outline, contact=w.contact, clamped_radius=w.clamped_radius, harmonics=[2],
         fmax=1e7, mesh_size=0.04, contact_angle=gamma, damping=0.0,

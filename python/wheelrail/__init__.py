@@ -2,46 +2,71 @@
 
 The model of T.X. Wu and D.J. Thompson (2002), "Wheel/rail non-linear interaction with coupling
 between vertical and lateral directions", with a Rust kernel.
+
+The package by concept (every public name is also here, at the top):
+
+=======================  ================================================================
+:mod:`wheelrail.contact`      the contact's parameters (:class:`Contact`)
+:mod:`wheelrail.wheel`        the wheel: masses, modes, the shipped 920 mm wheel, FE
+:mod:`wheelrail.track`        the track: receptances, fits, state-space models, sleepers
+:mod:`wheelrail.excitation`   roughness spectra and series, defects, the contact filter
+:mod:`wheelrail.simulation`   :func:`simulate` and its :class:`SimulationResult`
+:mod:`wheelrail.analysis`     one-third-octave bands, the linearised model
+:mod:`wheelrail.studies`      ensembles, sweeps, impact studies, the paper's reproduction
+:mod:`wheelrail.plot`         figures (matplotlib, the ``plot`` extra)
+:mod:`wheelrail.cli`          the ``wheelrail`` command
+:mod:`wheelrail.paper`        the paper's tables and cases
+=======================  ================================================================
 """
 
 from __future__ import annotations
 
-from . import (
-    defects,
-    discrete,
-    fitting,
-    linear,
-    paper,
-    receptance,
-    reproduce,
-    roughness,
-    spectra,
-    statespace,
-    validation,
-)
+from typing import Any
+
+from . import _compat, analysis, contact, excitation, paper, simulation, studies, track, wheel
 from ._core import InputError, SimulationError, __version__
-from .contact_filters import contact_filter, hertz_semi_axes
-from .defects import Profile
-from .discrete import DiscreteTrack, TrackModes, ViscousDamping
-from .fitting import FitQuality, fit_receptance, fit_track, fit_track_csv
-from .impacts import ImpactStudy, impact_study
-from .montecarlo import EnsembleResult, FailedRealisation, ensemble
-from .parameters import Contact, Wheel, wheel_receptances
-from .receptance import (
+from ._parallel import Progress
+from .analysis import third_octave
+from .contact import Contact
+from .excitation import (
+    CORRUGATED_140,
+    ISO3095_LIMIT,
+    Profile,
+    RoughnessSpectrum,
+    contact_filter,
+    generate,
+    hertz_semi_axes,
+)
+from .plot import plot_receptances
+from .simulation import SimulationResult, simulate, stable_time_step
+from .studies import (
+    EnsembleResult,
+    FailedRealisation,
+    ImpactStudy,
+    SweepResult,
+    ensemble,
+    impact_study,
+    sweep,
+)
+from .track import (
+    DiscreteTrack,
+    FitQuality,
     LateralReceptances,
+    StateSpaceModes,
+    TrackModel,
+    TrackModes,
     TrackParameters,
+    TransferFunction,
+    ViscousDamping,
+    fit_receptance,
+    fit_track,
+    fit_track_csv,
     lateral_receptances,
-    plot_receptances,
     vertical_receptance,
 )
-from .roughness import CORRUGATED_140, ISO3095_LIMIT, RoughnessSpectrum, generate
-from .simulation import SimulationResult, simulate, stable_time_step
-from .spectra import third_octave
-from .statespace import StateSpaceModes
-from .sweeps import SweepResult, sweep
-from .track import TrackModel, TransferFunction
-from .wheelmodes import WheelModes
-from .wheels import wheel_920
+from .wheel import Wheel, WheelModes, wheel_920, wheel_receptances
+
+_compat.install()
 
 __all__ = [
     "CORRUGATED_140",
@@ -55,6 +80,7 @@ __all__ = [
     "InputError",
     "LateralReceptances",
     "Profile",
+    "Progress",
     "RoughnessSpectrum",
     "SimulationError",
     "SimulationResult",
@@ -68,32 +94,37 @@ __all__ = [
     "Wheel",
     "WheelModes",
     "__version__",
+    "analysis",
+    "contact",
     "contact_filter",
-    "defects",
-    "discrete",
     "ensemble",
+    "excitation",
     "fit_receptance",
     "fit_track",
     "fit_track_csv",
-    "fitting",
     "generate",
     "hertz_semi_axes",
     "impact_study",
     "lateral_receptances",
-    "linear",
     "paper",
     "plot_receptances",
-    "receptance",
-    "reproduce",
-    "roughness",
     "simulate",
-    "spectra",
+    "simulation",
     "stable_time_step",
-    "statespace",
+    "studies",
     "sweep",
     "third_octave",
-    "validation",
+    "track",
     "vertical_receptance",
+    "wheel",
     "wheel_920",
     "wheel_receptances",
 ]
+
+
+def __getattr__(name: str) -> Any:
+    # The earlier flat modules (wheelrail.excitation.roughness, wheelrail.analysis.linear, ...):
+    # deprecated aliases.
+    if name in _compat.MOVED:
+        return _compat.old_module(name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

@@ -159,7 +159,7 @@ SPEED = 140.0 / 3.6
 #: The start-up time excluded from every statistic and spectrum, s: the runs start from static
 #: equilibrium under a roughness that does not start at zero (and, in ``reproduce``, fades in
 #: over 5 ms).  Not printed in the paper (its Figures 8-12 show 0.01-0.11 s); one value for
-#: :func:`wheelrail.simulate`, :func:`wheelrail.ensemble` and :mod:`wheelrail.reproduce`.
+#: :func:`wheelrail.simulate`, :func:`wheelrail.ensemble` and :mod:`wheelrail.studies.reproduction`.
 SETTLE = 0.010
 
 #: Section 5: the simulated cases, (offset delta in m, static load W in N, lateral interaction on).

@@ -1,0 +1,334 @@
+"""The ``wheelrail`` command line: ``reproduce``, ``simulate``, ``ensemble``, ``impact``, ``sweep``.
+
+``wheelrail reproduce --out DIR`` runs the paper's section 5 cases and writes figures, results and
+the findings table (:mod:`wheelrail.studies.reproduction`); ``wheelrail simulate`` runs one case;
+``wheelrail
+ensemble`` runs a Monte Carlo ensemble (:func:`wheelrail.ensemble`); ``wheelrail impact`` runs one
+defect at many speeds (:func:`wheelrail.impact_study`); ``wheelrail sweep`` runs ensembles over a
+grid of model parameters (:func:`wheelrail.sweep`). They share one set of model options, built
+by :func:`add_model_options` and read back by :func:`model_from_args` (the same names, defaults and
+checks everywhere; ``reproduce`` takes the speed, wheel, contact and track options, its offsets,
+loads and lateral switch being the paper's cases; ``impact`` takes everything but the speed, which
+it sweeps). Bad arguments end with a message naming the parameter and exit code 2, never a
+traceback; a numerical failure (:class:`wheelrail.SimulationError`) exits with 1. Commands show
+progress on stderr (``--quiet`` silences it); the library functions they call are silent.
+"""
+
+from __future__ import annotations
+
+import os
+import sys
+
+import numpy as np
+
+from .. import _validation as validation
+from .._core import InputError, SimulationError
+from ._options import (
+    _named,
+    _output_directory,
+    _read_file,
+    _read_spectrum,
+    model_from_args,
+    parse_speeds,
+)
+from ._parser import build_parser
+
+__all__ = ["main"]
+
+
+def _cmd_simulate(args) -> int:
+    from ..excitation.synthesis import generate
+    from ..simulation.run import simulate
+
+    if args.out is not None:
+        _output_directory(args.out)
+    spectrum, _ = _read_spectrum(args.spectrum)
+    model = model_from_args(args)
+    roughness = generate(
+        spectrum, args.dt, args.duration, speed=args.speed, seed=args.seed,
+        bandwidth=args.bandwidth, cutoff=args.cutoff, fade_in=args.fade_in,
+    )  # fmt: skip
+    outputs = None if args.outputs is None else [n.strip() for n in args.outputs.split(",")]
+    result = simulate(roughness, args.dt, outputs=outputs, every=args.every, **model)
+    print(result.summary())
+    if args.out is not None:
+        result.to_npz(args.out)
+        print(f"results written to {args.out}")
+    return 0
+
+
+def _cmd_reproduce(args) -> int:
+    from ..studies import reproduction as rp
+
+    spectrum, name = _read_spectrum(args.spectrum)
+    repro = rp.reproduce(
+        args.out,
+        seed=args.seed,
+        dt=args.dt,
+        duration=args.duration,
+        settle=rp.DEFAULT_SETTLE if args.settle is None else args.settle,
+        fade_in=rp.DEFAULT_FADE_IN if args.fade_in is None else args.fade_in,
+        spectrum=spectrum,
+        spectrum_name=name,
+        figures=not args.no_figures,
+        progress=not args.quiet,
+        **model_from_args(args),
+    )
+    width = max(len(f.title) for f in repro.findings)
+    for f in repro.findings:
+        print(f"{f.key}. {f.verdict}  {f.title:<{width}}  {f.measured}")
+    passed = sum(f.passed for f in repro.findings)
+    print(f"{passed} of {len(repro.findings)} findings PASS; files in {args.out}")
+    if args.wheel == "flexible":
+        return _flexible_wheel(args, spectrum, rp)
+    return 0
+
+
+def _flexible_wheel(args, spectrum, rp) -> int:
+    """``reproduce --wheel flexible``: the cases with the rigid and the flexible wheel."""
+
+    from ..studies.wheel_comparison import compare_wheels
+
+    model = model_from_args(args)
+    wheel = model.pop("wheel")  # its masses; its modes (--wheel-modes) replace wheel_920's
+    try:
+        comparison = compare_wheels(
+            modes=wheel.modes,
+            rotation=wheel.rotation,
+            wheel=wheel,
+            seed=args.seed,
+            dt=args.dt,
+            duration=args.duration,
+            settle=rp.DEFAULT_SETTLE if args.settle is None else args.settle,
+            fade_in=rp.DEFAULT_FADE_IN if args.fade_in is None else args.fade_in,
+            spectrum=spectrum,
+            **model,
+        )
+    except RuntimeError as exc:  # a kernel without wheel modes
+        print(f"wheelrail reproduce --wheel flexible: {exc}", file=sys.stderr)
+        return 1
+    text = comparison.summary()
+    with open(os.path.join(args.out, "wheel_comparison.md"), "w") as fh:
+        fh.write("# The paper's cases with the flexible wheel\n\n" + text + "\n")
+    if not args.no_figures:
+        from ..plot.wheel import comparison_figure
+
+        comparison_figure(args.out, comparison)
+    print(text)
+    return 0
+
+
+def _cmd_ensemble(args) -> int:
+    """Run :func:`wheelrail.ensemble` with a progress bar and write the files to ``--out``:
+    ``statistics.csv`` (one row per realisation, the columns of
+    :meth:`EnsembleResult.to_pandas`), ``ensemble.npz`` (:meth:`EnsembleResult.to_npz`),
+    ``failed.csv`` (index, seed entropy and spawn key, time, step, message) and
+    ``summary.txt``; with ``--plot``, ``band_percentiles.png``."""
+    from ..studies.montecarlo import ensemble
+
+    spectrum, _ = _read_spectrum(args.spectrum)
+    res = ensemble(
+        args.realisations,
+        spectrum,
+        seed=args.seed,
+        duration=args.duration,
+        dt=args.dt,
+        settle=args.settle,
+        workers=args.workers,
+        chunk=args.chunk,
+        progress=not args.quiet,
+        **model_from_args(args),
+    )
+    os.makedirs(args.out, exist_ok=True)
+    res.to_csv(os.path.join(args.out, "statistics.csv"))
+    res.to_npz(os.path.join(args.out, "ensemble.npz"))
+    with open(os.path.join(args.out, "failed.csv"), "w", encoding="utf-8") as handle:
+        handle.write("realisation,entropy,spawn_key,time_s,step,message\n")
+        for f in res.failed:
+            message = f.message.replace('"', "'")
+            handle.write(
+                f'{f.index},{f.seed.entropy},{f.seed.spawn_key[0]},{f.time},{f.step},"{message}"\n'
+            )
+    text = res.summary()
+    with open(os.path.join(args.out, "summary.txt"), "w", encoding="utf-8") as handle:
+        handle.write(text + "\n")
+    if args.plot:
+        import matplotlib
+
+        matplotlib.use("Agg")
+        res.plot_percentiles().savefig(os.path.join(args.out, "band_percentiles.png"), dpi=120)
+    print(text)
+    print(f"written to {args.out}")
+    return 0
+
+
+def _cmd_impact(args) -> int:
+    """Run :func:`wheelrail.impact_study` for one defect and write ``impact_study.csv``,
+    ``summary.txt`` and (unless ``--no-figures``) the figures of
+    :func:`wheelrail.plot.impact.write_figures` to ``--out``."""
+    from ..excitation import defects
+    from ..plot import impact as impact_figures
+    from ..studies import impacts as im
+
+    if args.flat is not None:
+        defect = defects.wheel_flat(
+            args.flat,
+            shape=args.shape,
+            depth=args.depth,
+            wheel_radius=defects.DEFAULT_WHEEL_RADIUS
+            if args.flat_radius is None
+            else args.flat_radius,
+        )
+    elif args.dip is not None:
+        defect = defects.dip(*args.dip)
+    elif args.step is not None:
+        defect = defects.step(args.step)
+    else:
+        defect = _read_file("profile", defects.Profile.from_csv, args.profile)
+    study = im.impact_study(
+        defect,
+        parse_speeds(args.speeds),
+        wheel_radius=args.flat_radius,
+        trajectory=not args.raw,
+        dt=args.dt,
+        workers=args.workers,
+        **model_from_args(args),
+    )
+    os.makedirs(args.out, exist_ok=True)
+    study.to_csv(os.path.join(args.out, "impact_study.csv"))
+    text = study.summary()
+    with open(os.path.join(args.out, "summary.txt"), "w", encoding="utf-8") as handle:
+        handle.write(text + "\n")
+    if not args.no_figures:
+        impact_figures.write_figures(study, args.out)
+    print(text)
+    print(f"written to {args.out}")
+    return 0
+
+
+def _cmd_sweep(args) -> int:
+    """Run :func:`wheelrail.sweep` over the axes given (in order) and write ``sweep.nc`` (or
+    ``sweep.csv``), ``failed.csv``, ``summary.txt`` and (unless ``--no-figures``) ``sweep.png``
+    to ``--out``."""
+    from dataclasses import replace
+
+    from ..studies.sweeps import parse_axis, sweep
+
+    spectrum, name = _read_spectrum(args.spectrum)
+    model = model_from_args(args)
+    grid: dict = {}
+    for key, text in getattr(args, "axes", None) or []:
+        if key in grid:
+            raise validation.error(key, f"given twice as an axis, got {text!r}")
+        values = parse_axis(key, text)
+        if len(values) > 1:
+            grid[key] = values
+        elif key.startswith(("wheel.", "contact.")):  # one value: fixed
+            group, field = key.split(".", 1)
+            model[group] = replace(model[group], **{field: values[0]})
+        else:
+            model[key] = values[0]
+    if not grid:
+        raise validation.error(
+            "grid", "no axis with two or more values (e.g. --offset 0.01,0.03), got none"
+        )
+    for key in grid:
+        if "." not in key:
+            model.pop(key, None)
+    res = sweep(
+        grid,
+        args.realisations,
+        spectrum=spectrum,
+        seed=args.seed,
+        streams=args.streams,
+        duration=args.duration,
+        dt=args.dt,
+        settle=args.settle,
+        workers=args.workers,
+        progress=not args.quiet,
+        **model,
+    )
+    os.makedirs(args.out, exist_ok=True)
+    written = res.write(os.path.join(args.out, "sweep"))
+    with open(os.path.join(args.out, "failed.csv"), "w", encoding="utf-8") as handle:
+        handle.write(",".join([*res.dims, "realisation", "time_s", "step", "message"]) + "\n")
+        for f in res.failed:
+            r = f.realisation
+            message = r.message.replace('"', "'")
+            cells = [str(f.point[d]) for d in res.dims]
+            handle.write(",".join([*cells, str(r.index), str(r.time), str(r.step)]))
+            handle.write(f',"{message}"\n')
+    ok = res.statistics["ok"]
+    peak = res.percentiles("peak_vertical_force", (5, 50, 95))
+    if np.any(ok):
+        spread = (
+            f"peak vertical force over the grid: median {np.nanmedian(peak[1]) / 1e3:.2f} kN (5 % "
+            f"point {np.nanmin(peak[0]) / 1e3:.2f} to 95 % point {np.nanmax(peak[2]) / 1e3:.2f})"
+        )
+    else:
+        spread = "peak vertical force over the grid: no realisation completed (see failed.csv)"
+    lines = [
+        f"{res!r}",
+        f"grid: {', '.join(f'{k} = {list(v)}' for k, v in res.axes.items())}",
+        f"spectrum {name}; {int(ok.sum())} of {ok.size} realisations completed",
+        spread,
+        f"dataset: {os.path.basename(written)} "
+        f"({'netCDF' if written.endswith('.nc') else 'CSV, xarray not installed'})",
+    ]
+    text = "\n".join(lines)
+    with open(os.path.join(args.out, "summary.txt"), "w", encoding="utf-8") as handle:
+        handle.write(text + "\n")
+    if not args.no_figures:
+        import matplotlib
+
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+
+        fig = res.plot()
+        fig.savefig(os.path.join(args.out, "sweep.png"), dpi=110)
+        plt.close(fig)
+    print(text)
+    print(f"written to {args.out}")
+    return 0
+
+
+_COMMANDS = {
+    "simulate": _cmd_simulate,
+    "reproduce": _cmd_reproduce,
+    "ensemble": _cmd_ensemble,
+    "impact": _cmd_impact,
+    "sweep": _cmd_sweep,
+}
+
+
+def main(argv=None) -> int:
+    """Entry point of the ``wheelrail`` console script and ``python -m wheelrail``.
+
+    Returns the exit code: 0 on success, 1 on a numerical failure or missing dependency, 2 on bad
+    arguments (argparse's convention).
+
+    Examples
+    --------
+    >>> main(["simulate", "--duration", "0.002", "--dt", "4e-6"])  # doctest: +ELLIPSIS
+    W = 100 kN, offset = 10 mm, V = 140 km/h, lateral on, 501 samples at dt = 4e-06 s
+    ...
+    0
+    """
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    sub = args._commands[args.command]  # its prog and usage, for error messages
+    try:
+        return _COMMANDS[args.command](args)
+    except InputError as exc:  # the package names the parameter
+        sub.print_usage(sys.stderr)
+        print(f"{sub.prog}: error: {_named(sub, exc)}", file=sys.stderr)
+        return 2
+    except OSError as exc:  # an unreadable spectrum/track file or an unwritable output
+        print(f"{sub.prog}: error: {exc}", file=sys.stderr)
+        return 2
+    except SimulationError as exc:
+        print(f"{sub.prog}: simulation failed: {exc}", file=sys.stderr)
+        return 1
+    except ImportError as exc:  # matplotlib for the figures
+        print(f"{sub.prog}: error: {exc}", file=sys.stderr)
+        return 1

@@ -1,0 +1,400 @@
+"""The ``wheelrail`` command line: ``reproduce``, ``simulate``, ``ensemble``, ``impact``, ``sweep``.
+
+``wheelrail reproduce --out DIR`` runs the paper's section 5 cases and writes figures, results and
+the findings table (:mod:`wheelrail.studies.reproduction`); ``wheelrail simulate`` runs one case;
+``wheelrail
+ensemble`` runs a Monte Carlo ensemble (:func:`wheelrail.ensemble`); ``wheelrail impact`` runs one
+defect at many speeds (:func:`wheelrail.impact_study`); ``wheelrail sweep`` runs ensembles over a
+grid of model parameters (:func:`wheelrail.sweep`). They share one set of model options, built
+by :func:`add_model_options` and read back by :func:`model_from_args` (the same names, defaults and
+checks everywhere; ``reproduce`` takes the speed, wheel, contact and track options, its offsets,
+loads and lateral switch being the paper's cases; ``impact`` takes everything but the speed, which
+it sweeps). Bad arguments end with a message naming the parameter and exit code 2, never a
+traceback; a numerical failure (:class:`wheelrail.SimulationError`) exits with 1. Commands show
+progress on stderr (``--quiet`` silences it); the library functions they call are silent.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import os
+from dataclasses import fields
+from typing import Any
+
+import numpy as np
+
+from .. import _validation as validation
+from .._core import InputError
+from ..contact import CREEP_LAWS, Contact
+from ..paper import SPEED
+from ..studies.impacts import _speeds
+from ..track.model import REALISATIONS
+from ..wheel.modes import WheelModes
+from ..wheel.parameters import Wheel
+
+__all__ = ["add_model_options", "model_from_args", "parse_speeds"]
+
+#: Help for each Wheel / Contact field on the command line (option = field with "-" for "_").
+_WHEEL_HELP = {
+    "vertical_mass": "M_wx, unsprung wheel mass in the vertical direction, kg, eq. (5)",
+    "lateral_mass": "M_wy, effective lateral wheel mass, kg, eq. (6)",
+}
+
+
+_CONTACT_HELP = {
+    "hertz_constant": "C_H, Hertz constant, N/m^1.5, eq. (7)",
+    "youngs_modulus": "E of wheel and rail, Pa, eq. (12)-(13)",
+    "poisson_ratio": "nu, for --creep-law hertz, eq. (12)",
+    "head_height": "h, rail head height, m, eq. (9)-(10)",
+    "small_mass": "m, the small mass between contact spring and creep damper, kg, eq. (8d)",
+    "lateral_stiffness_ratio": "k_T / k_H, lateral contact spring over vertical, eq. (11)",
+    "creep_law": "creep damper law: simplified = eq. (13), hertz = eq. (12)",
+    "creep_coefficient": "C22, Kalker's lateral creepage coefficient, for --creep-law hertz",
+    "wheel_radius": "r_w, wheel radius for the hertz creep law, m",
+}
+
+
+def _seed(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a non-negative integer, got {text!r}") from None
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"expected a non-negative integer, got {value}")
+    return value
+
+
+def _count(text: str) -> int:
+    """A positive integer."""
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a positive integer, got {text!r}") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"expected a positive integer, got {value}")
+    return value
+
+
+def _number(text: str) -> float:
+    """A finite float (argparse's float accepts 'nan' and 'inf')."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
+    if not math.isfinite(value):
+        raise argparse.ArgumentTypeError(f"expected a finite number, got {text!r}")
+    return value
+
+
+def _pair(text: str) -> tuple[float, float]:
+    """Two finite numbers, ``A,B``."""
+    parts = text.split(",")
+    if len(parts) != 2:
+        raise argparse.ArgumentTypeError(f"expected two numbers A,B, got {text!r}")
+    a, b = (_number(p) for p in parts)
+    return a, b
+
+
+def _on_off(text: str) -> bool:
+    t = text.strip().lower()
+    if t in ("on", "true", "yes", "1"):
+        return True
+    if t in ("off", "false", "no", "0"):
+        return False
+    raise argparse.ArgumentTypeError(f"expected on or off, got {text!r}")
+
+
+def _add_wheel_mode_options(p) -> None:
+    """``--wheel-modes FILE`` and ``--wheel-rotation`` (the flexible wheel, docs/wheel.md)."""
+    p.add_argument(
+        "--wheel-modes", metavar="FILE", default=None,
+        help="wheel modes at the contact point, CSV (WheelModes.from_csv layout; default: the "
+        "paper's rigid wheel)",
+    )  # fmt: skip
+    p.add_argument(
+        "--wheel-rotation", action="store_true",
+        help="split the modes with nodal diameters for the rolling wheel (WheelModes.rotating)",
+    )  # fmt: skip
+
+
+def _add_common_run_options(p: argparse.ArgumentParser, *, duration: float, seed: int) -> None:
+    p.add_argument(
+        "--seed", type=_seed, default=seed, help="roughness seed (default: %(default)s)"
+    )  # fmt: skip
+    p.add_argument("--dt", type=_number, default=2e-6, help="time step, s (default: %(default)g)")
+    p.add_argument(
+        "--duration", type=_number, default=duration,
+        help="simulated time per run, s (default: %(default)g)",
+    )  # fmt: skip
+    p.add_argument(
+        "--spectrum", metavar="FILE", default=None,
+        help="one-third-octave roughness spectrum CSV (RoughnessSpectrum.from_csv layout; "
+        "default: the shipped CORRUGATED_140, representative, not the paper's data)",
+    )  # fmt: skip
+
+
+class _Axis(argparse.Action):
+    """Keep an option's text as a grid axis, in the order the axes were given (``--grid
+    NAME=VALUES`` and, for ``sweep``, ``--load``, ``--offset``, ``--speed``, ``--lateral``)."""
+
+    def __call__(self, parser, namespace, values, option_string=None):
+        if self.dest == "grid":
+            name, sep, text = str(values).partition("=")
+            if not sep or not name.strip():
+                raise argparse.ArgumentError(self, f"expected NAME=VALUES, got {values!r}")
+            name = name.strip()
+        else:
+            name, text = self.dest, str(values)
+            setattr(namespace, self.dest, text)
+        axes = list(getattr(namespace, "axes", None) or [])
+        axes.append((name, text))
+        namespace.axes = axes
+
+
+def add_model_options(
+    p: argparse.ArgumentParser,
+    *,
+    case: bool = True,
+    speed: bool = True,
+    axes: bool = False,
+    sleepers: bool = False,
+) -> None:
+    """Add the model options shared by every command to ``p``.
+
+    ``case=True`` adds the operating point (``--load``, ``--offset``, ``--lateral on|off`` and
+    its shorthand ``--no-lateral``); every command gets ``--speed``, one option per
+    :class:`~wheelrail.Wheel` and :class:`~wheelrail.Contact` field (``--vertical-mass``,
+    ``--small-mass``, ...) and the track (``--track FILE``, ``--realisation``).  Numbers must be
+    finite (``nan`` and ``inf`` are refused by the parser); the model's own checks are
+    :mod:`wheelrail._validation`'s, as for the library.  ``axes=True`` (``wheelrail sweep``) makes
+    ``--load``, ``--offset``, ``--speed`` and ``--lateral`` take a grid axis (``START:STOP:STEP``
+    or a comma list, :func:`wheelrail.studies.sweeps.parse_axis`), collected in order in
+    ``args.axes``.
+    ``sleepers=True`` (the commands that take a :class:`~wheelrail.DiscreteTrack`) adds
+    ``--sleepers N_BAYS``, ``--end-bays`` and ``--position``.
+
+    Examples
+    --------
+    >>> import argparse
+    >>> p = argparse.ArgumentParser()
+    >>> add_model_options(p)
+    >>> model = model_from_args(p.parse_args(["--offset", "0.03", "--no-lateral"]))
+    >>> model["offset"], model["lateral"], model["wheel"].vertical_mass
+    (0.03, False, 595.0)
+    """
+    g = p.add_argument_group("case")
+    number: dict = {"action": _Axis} if axes else {"type": _number}
+    sweeps = " (or an axis: START:STOP:STEP or A,B,...)" if axes else ""
+    if case:
+        g.add_argument(
+            "--load", **number, default=100e3,
+            help=f"W, static load, N (default: 100e3){sweeps}",
+        )  # fmt: skip
+        g.add_argument(
+            "--offset", **number, default=0.010,
+            help="delta, contact offset from the rail centre line, m, on the rail head: "
+            f"|delta| <= {validation.OFFSET_LIMIT:.4f} (default: 0.01){sweeps}",
+        )  # fmt: skip
+        lat = g.add_mutually_exclusive_group()
+        lat.add_argument(
+            "--lateral", **({"action": _Axis} if axes else {"type": _on_off}), default=True,
+            metavar="{on,off}",
+            help="lateral interaction on or off (off: the paper's Figure 12 case; default: "
+            f"on){' (or the axis on,off)' if axes else ''}",
+        )  # fmt: skip
+        lat.add_argument(
+            "--no-lateral", dest="lateral", action="store_false",
+            help="the same as --lateral off",
+        )  # fmt: skip
+    if speed:
+        g.add_argument(
+        "--speed", **number, default=SPEED,
+        help=f"V, train speed, m/s (default: {SPEED:.2f} = 140 km/h; at most the rail speed "
+        f"record, {validation.MAX_SPEED:.1f}); shifts the roughness bands too{sweeps}",
+    )  # fmt: skip
+    w = p.add_argument_group("wheel")
+    for f in fields(Wheel):
+        if f.name not in _WHEEL_HELP:  # the modes have their own options
+            continue
+        w.add_argument(
+            f"--{f.name.replace('_', '-')}", type=_number, default=f.default,
+            help=f"{_WHEEL_HELP[f.name]} (default: {f.default:g})",
+        )  # fmt: skip
+    _add_wheel_mode_options(w)
+    c = p.add_argument_group("contact")
+    for f in fields(Contact):
+        option = f"--{f.name.replace('_', '-')}"
+        if f.name == "creep_law":
+            c.add_argument(
+                option, choices=CREEP_LAWS, default=f.default,
+                help=f"{_CONTACT_HELP[f.name]} (default: {f.default})",
+            )  # fmt: skip
+        else:
+            c.add_argument(
+                option, type=_number, default=f.default,
+                help=f"{_CONTACT_HELP[f.name]} (default: {f.default:g})",
+            )  # fmt: skip
+    t = p.add_argument_group("track")
+    t.add_argument(
+        "--track", metavar="FILE", default=None,
+        help="receptance CSV (wheelrail.track.fitting.fit_track_csv layout) to fit the track model "
+        "to, with the paper's orders (default: the paper's Table 2 models)",
+    )  # fmt: skip
+    t.add_argument(
+        "--realisation", choices=REALISATIONS, default="modal",
+        help="time-domain realisation of the track transfer functions (default: modal); "
+        "the number of roughness realisations is -n",
+    )  # fmt: skip
+    if not sleepers:
+        return
+    t.add_argument(
+        "--sleepers", metavar="N_BAYS", type=int, default=None,
+        help="the rail on N_BAYS bays of discrete sleepers (DiscreteTrack.for_moving_wheel: "
+        "Table 1 per support, 12 elements per bay; 41 is its default), the contact moving over "
+        "it (docs/discrete.md)",
+    )  # fmt: skip
+    t.add_argument(
+        "--end-bays", metavar="N", type=int, default=None,
+        help="with --sleepers: bays of absorbing end zone at each end (default: "
+        "DiscreteTrack's, 10)",
+    )  # fmt: skip
+    t.add_argument(
+        "--position", metavar="X", type=float, default=None,
+        help="with --sleepers: where the contact starts, a fraction of the central bay from a "
+        "sleeper (default 0: above a sleeper)",
+    )  # fmt: skip
+
+
+def model_from_args(args: argparse.Namespace) -> dict:
+    """The model keyword arguments of :func:`wheelrail.simulate` from the options of
+    :func:`add_model_options`: ``speed``, ``track``, ``wheel``, ``contact`` and, where the
+    command has them, ``load``, ``offset`` and ``lateral``; with ``--sleepers``, ``position``
+    too (``--position`` or ``--end-bays`` without ``--sleepers`` is an error naming it).
+
+    Examples
+    --------
+    >>> from wheelrail.cli import build_parser
+    >>> args = build_parser().parse_args(["reproduce", "--out", "o", "--small-mass", "2"])
+    >>> sorted(model_from_args(args)), model_from_args(args)["contact"].small_mass
+    (['contact', 'speed', 'track', 'wheel'], 2.0)
+    """
+    from ..track.model import TrackModel
+
+    track: Any
+    sleepers = getattr(args, "sleepers", None)
+    if sleepers is None:
+        for name in ("position", "end_bays"):
+            if getattr(args, name, None) is not None:
+                flag = "--" + name.replace("_", "-")
+                raise validation.error(
+                    name, f"{flag} applies to --sleepers only, got {flag} {getattr(args, name)}"
+                )
+    if sleepers is not None:
+        from ..track.discrete import DiscreteTrack
+
+        if args.track is not None:
+            raise validation.error(
+                "sleepers", f"and --track are two tracks: give one, got --track {args.track}"
+            )
+        end = {} if args.end_bays is None else {"end_bays": args.end_bays}
+        track = DiscreteTrack.for_moving_wheel(n_bays=sleepers, **end)
+    elif args.track is None:
+        track = TrackModel.paper(realisation=args.realisation)
+    else:
+        from ..track.fitting import fit_track_csv
+
+        track = _read_file("track", fit_track_csv, args.track, realisation=args.realisation)
+    model = {
+        "track": track,
+        "wheel": Wheel(
+            **{name: getattr(args, name) for name in _WHEEL_HELP},
+            modes=None
+            if args.wheel_modes is None
+            else _read_file("wheel_modes", WheelModes.from_csv, args.wheel_modes),
+            rotation=args.wheel_rotation,
+        ),
+        "contact": Contact(**{f.name: getattr(args, f.name) for f in fields(Contact)}),
+    }
+    for name in ("speed", "load", "offset", "lateral"):
+        if hasattr(args, name):
+            model[name] = getattr(args, name)
+    if sleepers is not None:
+        model["position"] = 0.0 if args.position is None else args.position
+    return model
+
+
+def _named(parser: argparse.ArgumentParser, exc: InputError) -> str:
+    """Prefix a package error message with the command-line option it is about, if any.
+
+    The package names its parameters (``exc.parameter``: ``load``, ``contact.small_mass``,
+    ``dt``); on the command line the user typed ``--load`` or ``--small-mass``.
+    """
+    message = str(exc)
+    if exc.parameter is None:
+        return message
+    dest = exc.parameter.split(".", 1)[-1]
+    options = {a.dest for a in parser._actions}  # argparse has no public list
+    if dest in options:
+        return f"argument --{dest.replace('_', '-')}: {message}"
+    return message
+
+
+def _read_file(dest: str, reader, path, **options):
+    """``reader(path, **options)``, a file reader's ``path`` error renamed ``dest`` (the option's
+    name: ``wheel_modes`` for ``--wheel-modes``), so that the message names the option typed."""
+    try:
+        return reader(path, **options)
+    except InputError as exc:
+        if exc.parameter != "path":
+            raise
+        raise validation.error(dest, exc.reason or str(exc)) from None
+
+
+def _output_directory(path) -> None:
+    parent = os.path.dirname(os.path.abspath(path))
+    if not os.path.isdir(parent):
+        raise validation.error("out", f"the directory does not exist, got {parent!r}")
+
+
+def _read_spectrum(path):
+    from ..excitation.roughness import CORRUGATED_140, RoughnessSpectrum
+
+    if path is None:
+        return CORRUGATED_140, "CORRUGATED_140"
+    spectrum = _read_file("spectrum", RoughnessSpectrum.from_csv, path)
+    name = os.path.basename(path)
+    return spectrum, f"{spectrum.name} ({name})" if spectrum.name else name
+
+
+# ------------------------------------------------------------------------------------ command line
+def parse_speeds(text):
+    """Speeds in km/h from ``START:STOP:STEP`` (inclusive) or a comma list; returns m/s.
+
+    Examples
+    --------
+    >>> np.round(parse_speeds("10:200:10") * 3.6, 6).tolist()[:3], len(parse_speeds("10:200:10"))
+    ([10.0, 20.0, 30.0], 20)
+    >>> np.round(parse_speeds("50,120") * 3.6, 6).tolist()
+    [50.0, 120.0]
+    """
+    text = str(text).strip()
+    try:
+        if ":" in text:
+            parts = [float(p) for p in text.split(":")]
+            if len(parts) != 3:
+                raise ValueError
+            start, stop, inc = parts
+            if not (inc > 0 and stop >= start):
+                raise validation.error(
+                    "speeds", f"START:STOP:STEP needs STEP > 0 and STOP >= START, got {text!r}"
+                )
+            count = int(math.floor((stop - start) / inc + 1e-9)) + 1
+            kmh = start + inc * np.arange(count)
+        else:
+            kmh = np.array([float(p) for p in text.split(",")])
+    except ValueError:
+        raise validation.error(
+            "speeds", f"expected START:STOP:STEP or a comma list in km/h, got {text!r}"
+        ) from None
+    return _speeds(kmh / 3.6)

@@ -1,0 +1,17 @@
+"""Figures (matplotlib, the ``plot`` extra, imported only when a figure is drawn): the paper's
+figures, the track's receptances, the discrete track, the wheel, the contact filters, and the
+studies' figures.
+"""
+
+from __future__ import annotations
+
+from .contact_filter import plot_filters
+from .discrete import plot_discrete_receptance, plot_viscous_receptance
+from .receptance import plot_receptances
+
+__all__ = [
+    "plot_discrete_receptance",
+    "plot_filters",
+    "plot_receptances",
+    "plot_viscous_receptance",
+]

@@ -1,0 +1,63 @@
+"""matplotlib, loaded in one place: the install hint, a figure off the pyplot state machine, the
+shared band axis and the PNG writer of every figure the package writes."""
+
+from __future__ import annotations
+
+import io
+import os
+
+__all__ = ["require_matplotlib"]
+
+INSTALL_HINT = "pip install 'wheelrail[plot]'  (or: pip install matplotlib)"
+
+
+#: Band-centre ticks of the spectrum plots, Hz.
+_TICKS = (63, 125, 250, 500, 1000, 2000, 4000)
+
+
+_DPI = 100
+
+
+def require_matplotlib():
+    """Import matplotlib's Figure, or raise ImportError saying how to install it.
+
+    Examples
+    --------
+    >>> require_matplotlib().__name__
+    'Figure'
+    """
+    try:
+        from matplotlib.figure import Figure
+    except ImportError as exc:
+        raise ImportError(
+            f"the figures need matplotlib, which is not installed: {INSTALL_HINT}; "
+            "or run without figures (wheelrail reproduce --no-figures)"
+        ) from exc
+    return Figure
+
+
+def _figure(**kwargs):
+    Figure = require_matplotlib()
+    return Figure(layout="constrained", **kwargs)
+
+
+def _save(fig, out_dir: str, name: str) -> str:
+    """Save as a 256-colour PNG (line plots lose nothing visible; files ~3x smaller)."""
+    from PIL import Image  # a dependency of matplotlib
+
+    path = os.path.join(out_dir, name)
+    buffer = io.BytesIO()
+    fig.savefig(buffer, format="png", dpi=_DPI)
+    buffer.seek(0)
+    with Image.open(buffer) as image:
+        image.convert("RGB").quantize(colors=256).save(path, optimize=True)
+    return path
+
+
+def _band_axis(ax) -> None:
+    ax.set_xscale("log")
+    ax.set_xticks(_TICKS)
+    ax.set_xticklabels([f"{t:g}" if t < 1000 else f"{t / 1000:g}k" for t in _TICKS])
+    ax.minorticks_off()
+    ax.set_xlabel("one-third-octave band centre frequency, Hz")
+    ax.grid(True, alpha=0.3)

@@ -1,0 +1,45 @@
+"""The contact filters drawn: the CNOSSOS-EU table and the Hertz filter."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ..excitation.contact_filters import CNOSSOS_AXLE_LOADS, _cnossos_table, contact_filter
+
+__all__ = ["plot_filters"]
+
+
+def plot_filters(ax=None):
+    """The CNOSSOS-EU columns for the 920 mm wheel against the Hertz filter at the same wheel
+    loads (axle load / 2).  Returns the figure (needs matplotlib).
+
+    Examples
+    --------
+    >>> fig = plot_filters()
+    >>> len(fig.axes[0].lines)  # CNOSSOS and Hertz at each of three loads
+    6
+    >>> import matplotlib.pyplot as plt; plt.close(fig)
+    """
+    import matplotlib.pyplot as plt
+
+    if ax is None:
+        fig, ax = plt.subplots(figsize=(7, 4.2), constrained_layout=True)
+    else:
+        fig = ax.figure
+    wl, cols = _cnossos_table()
+    fine = np.logspace(math.log10(0.8e-3), math.log10(0.5), 300)
+    for i, axle in enumerate(CNOSSOS_AXLE_LOADS):
+        colour = f"C{i}"
+        ax.semilogx(wl * 1e3, cols[(axle, 0.92)], "o-", color=colour, ms=3,
+                    label=f"CNOSSOS, axle {axle / 1e3:g} kN, 920 mm")  # fmt: skip
+        ax.semilogx(fine * 1e3, contact_filter(fine, load=axle / 2, method="hertz"), "--",
+                    color=colour, label=f"Hertz (Remington), W = {axle / 2e3:g} kN")  # fmt: skip
+    ax.set_xlim(0.8, 500)
+    ax.invert_xaxis()
+    ax.set_xlabel("wavelength, mm")
+    ax.set_ylabel("contact filter, dB")
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(fontsize=7)
+    return fig

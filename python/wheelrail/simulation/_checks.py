@@ -1,0 +1,93 @@
+"""The model's input rules: the wheel, contact and track parameter objects and the whole model
+as the kernel accepts it (``src/model.rs``, ``src/contact.rs``), written once so that
+:func:`wheelrail.simulate`, :func:`wheelrail.ensemble` and the linear model accept and refuse the
+same parameter sets.  The primitive checks they build on are in :mod:`wheelrail._validation`."""
+
+from __future__ import annotations
+
+from typing import Any
+
+from .._validation import (
+    _fail,
+    boolean,
+    instance,
+    load,
+    offset,
+    one_of,
+    poisson_ratio,
+    positive,
+    speed,
+)
+from ..contact import CREEP_LAWS, Contact
+from ..track.discrete import DiscreteTrack
+from ..wheel.parameters import Wheel
+
+__all__ = ["contact", "model", "track", "wheel"]
+
+
+def wheel(value: Any):
+    """A :class:`~wheelrail.Wheel` (None: the paper's) with positive masses (``src/model.rs``)."""
+    w = Wheel() if value is None else instance("wheel", value, Wheel)
+    positive("wheel.vertical_mass", w.vertical_mass)
+    positive("wheel.lateral_mass", w.lateral_mass)
+    return w
+
+
+def contact(value: Any):
+    """A :class:`~wheelrail.Contact` (None: the paper's) checked as ``Contact::validate``
+    (``src/contact.rs``): every constant positive and nu in (-1, 0.5), whatever the creep law."""
+    c = Contact() if value is None else instance("contact", value, Contact)
+    one_of("contact.creep_law", c.creep_law, CREEP_LAWS)
+    positive("contact.hertz_constant", c.hertz_constant)
+    positive("contact.youngs_modulus", c.youngs_modulus)
+    poisson_ratio("contact.poisson_ratio", c.poisson_ratio)
+    positive("contact.head_height", c.head_height)
+    positive("contact.small_mass", c.small_mass)
+    positive("contact.lateral_stiffness_ratio", c.lateral_stiffness_ratio)
+    positive("contact.creep_coefficient", c.creep_coefficient)
+    positive("contact.wheel_radius", c.wheel_radius)
+    return c
+
+
+def track(value: Any, default, cls: type):
+    """A ``cls`` (:class:`~wheelrail.TrackModel`; None: ``default()``): its poles were checked
+    when it was built."""
+    if isinstance(value, DiscreteTrack):
+        raise _fail(
+            "track",
+            "a DiscreteTrack (the rail on discrete sleepers) is taken by wheelrail.simulate(), "
+            "wheelrail.ensemble() and wheelrail.sweep() (the contact moving over it) and "
+            "wheelrail.analysis.linear.transfer_functions() (at a fixed position) only; the other "
+            "entry points (reproduce, impact studies, stable_time_step, state_space) need a "
+            "wheelrail.TrackModel, got DiscreteTrack",
+        )
+    return default() if value is None else instance("track", value, cls)
+
+
+def model(load_, offset_, speed_, lateral, track_, wheel_, contact_, *, default_track, track_type):
+    """Check a model's parameters with the kernel's rules plus the units checks.
+
+    Returns ``(load, offset, speed, lateral, track, wheel, contact)`` with the scalars as floats
+    and the parameter groups filled in (None: the paper's).  The order of the checks is the order
+    a user would want to hear about them: the operating point first (where a unit slip shows),
+    then the parameter groups.  ``default_track()`` gives the track for None; ``track_type`` is
+    :class:`~wheelrail.TrackModel`.
+
+    Examples
+    --------
+    >>> from wheelrail import TrackModel
+    >>> load, offset, speed, lateral, track, wheel, contact = model(
+    ...     100e3, 0.03, 40.0, True, None, None, None,
+    ...     default_track=TrackModel.paper, track_type=TrackModel)
+    >>> offset, wheel.vertical_mass, track.realisation
+    (0.03, 595.0, 'modal')
+    """
+    return (
+        load(load_),
+        offset(offset_),
+        speed(speed_),
+        boolean("lateral", lateral),
+        track(track_, default_track, track_type),
+        wheel(wheel_),
+        contact(contact_),
+    )

@@ -1,0 +1,211 @@
+"""The boundary to the compiled kernel (:mod:`wheelrail._core`): the checked model laid out as the
+kernel's arguments, the continuous and the moving-contact runs, and the stability limit."""
+
+from __future__ import annotations
+
+import functools
+from dataclasses import fields
+from typing import Any
+
+import numpy as np
+
+from .. import _core
+from .. import _validation as validation
+from ..contact import Contact
+from ..track import moving as _moving
+from ..track.discrete import DiscreteTrack
+from ..track.model import TrackModel
+from ..wheel.parameters import Wheel
+from . import _checks
+from .result import OUTPUTS, SimulationResult, settle_index
+
+
+@functools.lru_cache(maxsize=1)
+def _paper_track() -> TrackModel:
+    # TrackModel is immutable; building it (and checking its poles) costs ~0.4 ms, so the default
+    # is built once.
+    return TrackModel.paper()
+
+
+def _discrete_track(track, position, moving) -> tuple[DiscreteTrack | None, bool]:
+    """The :class:`DiscreteTrack` in ``track`` (None for the continuous track) and ``moving``
+    checked; ``position`` and ``moving`` apply to a discrete track only (``position`` itself is
+    checked against the track's path, :func:`wheelrail.track.moving.contact_path`)."""
+    discrete = track if isinstance(track, DiscreteTrack) else None
+    if discrete is None and (position != 0.0 or moving is not True):
+        raise validation.error(
+            "position" if position != 0.0 else "moving",
+            f"applies to a DiscreteTrack only (the continuous track is the same everywhere), "
+            f"got track {type(track).__name__}",
+        )
+    return discrete, validation.boolean("moving", moving)
+
+
+def _kernel_args(
+    load, offset, speed, lateral, track, wheel, contact
+) -> tuple[dict[str, Any], tuple[TrackModel, Wheel, Contact]]:
+    """Check the model arguments (:func:`wheelrail.simulation._checks.model`, the kernel's rules
+    plus the
+    units checks) and lay them out for the kernel."""
+    load, offset, speed, lateral, track, wheel, contact = _checks.model(
+        load,
+        offset,
+        speed,
+        lateral,
+        track,
+        wheel,
+        contact,
+        default_track=_paper_track,
+        track_type=TrackModel,
+    )
+    return _layout(load, offset, speed, lateral, track, wheel, contact), (track, wheel, contact)
+
+
+def _layout(load, offset, speed, lateral, track, wheel, contact) -> dict[str, Any]:
+    """The kernel's model dictionary from checked arguments."""
+    # The modes the contact sees (split for rotation at this speed); the kernel steps plain modes.
+    modes = wheel.contact_modes(speed)
+    wheel_modes = (
+        None
+        if modes is None
+        else tuple(
+            getattr(modes, name).tolist()
+            for name in ("frequencies", "damping", "modal_mass", "vertical", "lateral")
+        )
+    )
+    return {
+        "track": [
+            (tf.padded_numerator.tolist(), tf.a[1:].tolist()) for tf in track.transfer_functions()
+        ],
+        "realisation": track.realisation,
+        "load": float(load),
+        "offset": float(offset),
+        "speed": float(speed),
+        "lateral": bool(lateral),
+        "wheel": (float(wheel.vertical_mass), float(wheel.lateral_mass)),
+        "wheel_modes": wheel_modes,
+        "contact": {
+            f.name: getattr(contact, f.name)
+            if f.name == "creep_law"
+            else float(getattr(contact, f.name))
+            for f in fields(contact)
+        },
+    }
+
+
+def _result(
+    out, time, r, dt, every, settle, args, track, wheel, contact, **extra
+) -> SimulationResult:
+    """The :class:`SimulationResult` of a kernel run: its output dict ``out`` (the kept series
+    and the statistics, None for a full recording, computed on demand), the kept samples'
+    ``time``, the roughness ``r`` and the run's parameters; ``extra`` are further fields."""
+    statistics = out.pop("statistics")
+    series = {name: out.get(name) for name in OUTPUTS}
+    return SimulationResult(
+        time=time,
+        roughness=r[::every].copy(),
+        **series,
+        every=every,
+        settle=settle,
+        dt=dt,
+        load=args["load"],
+        offset=args["offset"],
+        speed=args["speed"],
+        lateral=args["lateral"],
+        track=track,
+        wheel=wheel,
+        contact=contact,
+        _statistics=statistics,
+        **extra,
+    )
+
+
+def _moving_run(
+    track, dt, args, limit, position, moving, samples
+) -> tuple[float, float, dict[str, Any], bool]:
+    """The moving kernel's inputs for a run of ``samples`` on a discrete track: the contact's
+    start ``s_0`` (m, its path checked to stay between the end zones), its speed along the rail,
+    the laid-out modes (:func:`wheelrail.track.moving.kernel_modes`; the eigen-solve is cached on
+    the
+    track) and whether the kernel must check ``dt`` (:func:`simulate` and
+    :func:`wheelrail.ensemble` share it)."""
+    path_speed = args["speed"] if moving else 0.0
+    # The kernel's last step looks one step ahead (its stage positions of the step after).
+    duration = max(samples, 1) * dt if dt > 0.0 else 0.0
+    s0, _ = _moving.contact_path(track, position=position, speed=path_speed, duration=duration)
+    modes = track.state_space_modes(fmax=_moving.MOVING_FMAX)
+    # RK4 on every rail mode (|R(lam dt)| <= 1), besides the contact's limit on the continuous
+    # track; otherwise the kernel checks and names the limiting mode.
+    a = np.asarray(modes.lam) * dt
+    amp = np.abs(1.0 + a * (1.0 + a * (0.5 + a * (1.0 / 6.0 + a / 24.0))))
+    check = not (dt <= limit and bool(np.all(amp <= 1.0)))
+    return s0, path_speed, _moving.kernel_modes(modes), check
+
+
+def _simulate_discrete(
+    r, dt, args, track, wheel, contact, limit, names, every, settle, position, moving
+) -> SimulationResult:
+    """:func:`simulate` on a :class:`~wheelrail.track.discrete.DiscreteTrack`
+    (``src/moving.rs``)."""
+    s0, path_speed, modes, check = _moving_run(track, dt, args, limit, position, moving, r.size)
+    out = _core.simulate_moving(
+        r,
+        dt,
+        model=args,
+        modes=modes,
+        start=s0,
+        path_speed=path_speed,
+        check_step=check,
+        outputs=None if names is None else list(names),
+        every=every,
+        settle=settle_index(settle, dt) if dt > 0.0 else 0,
+    )
+    origin = float(track.sleeper_positions[track.central_bay])
+    time = np.arange(0, r.size, every, dtype=np.float64) * dt
+    return _result(
+        out,
+        time,
+        r,
+        dt,
+        every,
+        settle,
+        args,
+        track,
+        wheel,
+        contact,
+        contact_position=(s0 - origin) + path_speed * time,
+    )
+
+
+def _outputs(outputs):
+    """The names of ``outputs=`` (None: all), or InputError naming ``outputs``."""
+    if outputs is None:
+        return None
+    if isinstance(outputs, str):
+        outputs = (outputs,)
+    try:
+        names = tuple(outputs)
+    except TypeError:
+        raise validation.error(
+            "outputs", f"expected a sequence of names such as ('vertical_force',), got {outputs!r}"
+        ) from None
+    unknown = [n for n in names if not isinstance(n, str) or n not in OUTPUTS]
+    if unknown:
+        raise validation.error(
+            "outputs", f"unknown output {unknown[0]!r}; expected some of {OUTPUTS}"
+        )
+    # in_contact is kept always, as time and roughness (one byte a sample).
+    return tuple(dict.fromkeys(names + ("in_contact",)))
+
+
+def _every(every):
+    every = validation.integer("every", every, minimum=1)
+    return int(every)
+
+
+@functools.lru_cache(maxsize=256)
+def _stability_limit(track, wheel, contact, load, offset, speed, lateral) -> float:
+    # Keyed by the (immutable) track object itself, so a key can never refer to a dead object.
+    args = _layout(load, offset, speed, lateral, track, wheel, contact)
+    limit, _mode = _core.stability_limit(model=args)
+    return float(limit)

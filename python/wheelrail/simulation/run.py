@@ -1,0 +1,222 @@
+"""The time-domain simulation: :func:`simulate` and its :class:`SimulationResult`.
+
+The model is sections 3-5 of Wu & Thompson (2002); the equations, state layout, units and sign
+conventions are in ``docs/model.md``.  The stepping runs in the Rust kernel with the GIL released.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .. import _core
+from .. import _validation as validation
+from ..paper import SETTLE, SPEED
+from ._kernel import (
+    _discrete_track,
+    _every,
+    _kernel_args,
+    _outputs,
+    _result,
+    _simulate_discrete,
+    _stability_limit,
+)
+from .result import SimulationResult, settle_index
+
+__all__ = ["simulate", "stable_time_step"]
+
+
+def simulate(
+    roughness,
+    dt,
+    *,
+    load=100e3,
+    offset=0.010,
+    speed=SPEED,
+    lateral=True,
+    track=None,
+    wheel=None,
+    contact=None,
+    outputs=None,
+    every=1,
+    settle=SETTLE,
+    position=0.0,
+    moving=True,
+) -> SimulationResult:
+    """Simulate the coupled vertical/lateral wheel/rail interaction under a roughness input.
+
+    Parameters
+    ----------
+    roughness : array_like, shape (n,)
+        r, the combined wheel/rail roughness (m) sampled at t = i dt, as a relative vertical
+        displacement input between wheel and rail (negative = asperity), eq. (7).  At least two
+        samples.  Between samples the kernel interpolates linearly.
+    dt : float
+        The RK4 time step and sample interval, s (the paper's case: 2e-6 s works well).  A step
+        outside the RK4 stability region of the model linearised at static equilibrium is refused
+        with the stable limit (see :func:`stable_time_step`).
+    load : float, keyword-only
+        W, the static wheel load, N (default 100 kN), eq. (5).
+    offset : float, keyword-only
+        delta, the contact offset from the rail centre line, m (default 10 mm); zero or negative is
+        allowed (the other side of the centre line), eq. (9)-(10).  It must lie on the rail head,
+        |delta| <= 0.0364 m (:data:`wheelrail._validation.OFFSET_LIMIT`).
+    speed : float, keyword-only
+        V, the rolling speed, m/s (default 140 km/h); it sets the creep damper, eq. (12)-(13).
+        At most the rail speed record, 159.7 m/s; above 350 km/h a ``UserWarning``.
+    lateral : bool, keyword-only
+        False sets the lateral interaction forces to zero (f_l = f'_l = 0) while the offset still
+        twists the rail: the paper's Figure 12 case.
+    track : TrackModel or DiscreteTrack, optional
+        The rail transfer functions at the contact point (default: Table 2, modal realisation),
+        or a :class:`~wheelrail.track.discrete.DiscreteTrack`: the rail on discrete sleepers, the
+        contact moving along it at ``speed`` from ``position`` (modal superposition of the
+        finite track's causal modes up to :data:`wheelrail.track.moving.MOVING_FMAX` with the static
+        residual of the rest, the shapes evaluated at the moving contact; the lateral, cross and
+        torsional receptances stay Table 2's; ``docs/discrete.md``, "The moving wheel").
+        The modes are solved on the first call and cached on the track object: use
+        :meth:`DiscreteTrack.for_moving_wheel()
+        <wheelrail.track.discrete.DiscreteTrack.for_moving_wheel>`
+        (263 modes, ~2 s to solve, ~70 ms per paper-case run); the default 81-bay
+        ``DiscreteTrack()`` has 520 modes and takes ~80 s to solve.
+    wheel : Wheel, optional
+        M_wx, M_wy (default: the paper's 595 kg and 865 kg) and optionally the wheel's modes at
+        the contact (:class:`WheelModes`; split for rotation at ``speed`` when
+        ``wheel.rotation`` is set): each mode adds two states driven by the contact forces, and
+        the Hertz law and the creep damper see the contact point's motion (``docs/model.md``).
+    contact : Contact, optional
+        Hertz constant, creep law, head height, small mass, ... (default: the paper's values).
+    outputs : sequence of str, optional
+        The series to keep (names in :data:`OUTPUTS`; default all); the others are ``None`` in
+        the result.  ``time``, ``roughness`` and ``in_contact`` are always kept.
+    every : int, optional
+        Keep samples ``0, every, 2 every, ...`` of the kept series (default 1: all).  The
+        statistics still see every step.  A 20 s run at 2 us keeping two forces every 50th step
+        needs ~3 MB of outputs instead of 800 MB.
+    settle : float, optional
+        Start of the statistics window, s (default :data:`wheelrail.paper.SETTLE` = 0.01 s, as
+        :func:`wheelrail.ensemble` and :mod:`wheelrail.studies.reproduction`): the start-up from
+        static
+        equilibrium is left out.  ``settle=0`` takes every sample.
+    position : float, keyword-only
+        On a :class:`~wheelrail.track.discrete.DiscreteTrack`: where the contact starts, a fraction
+        of
+        the central bay from its left sleeper (0 above a sleeper, 0.5 mid-span), as
+        :meth:`~wheelrail.track.discrete.DiscreteTrack.vertical_receptance`.  The run starts at the
+        static equilibrium there.
+    moving : bool, keyword-only
+        On a :class:`~wheelrail.track.discrete.DiscreteTrack`: False holds the contact at
+        ``position`` (the creep damper still sees ``speed``): the track's receptance there,
+        as the linear model at a fixed position sees it.
+
+    Returns
+    -------
+    SimulationResult
+        The kept series as float64 arrays of length ``ceil(n / every)`` (``in_contact``
+        boolean), and the statistics.
+
+    Raises
+    ------
+    InputError
+        (a ``ValueError``) for bad input, naming the parameter (``.parameter``, ``.reason``;
+        the rules of :mod:`wheelrail._validation`, the kernel's): an offset outside the rail head
+        or a speed above the rail speed record (checked first: a value in the wrong unit is
+        named, not the dt it would make too large), non-positive or non-finite masses, load,
+        speed or contact constants, nu outside (-1, 0.5), non-finite, empty or 2-D roughness,
+        a non-finite dt, malformed or unstable transfer functions, a dt beyond the stable
+        limit, an unknown name in ``outputs``, ``every < 1`` or a negative ``settle``; on a
+        discrete track a ``position`` outside [0, 1], or (naming ``track``) a run whose contact
+        path, ``speed`` times the roughness's duration, reaches the track's absorbing end zone.
+    MemoryError
+        If the machine cannot hold the kept series (keep fewer, or fewer samples with ``every``).
+    SimulationError
+        (a ``RuntimeError``) if the state diverges while stepping (e.g. a large impact makes the
+        creep damper stiffer than dt can follow); the message gives the time and the step, as do
+        its attributes ``time`` (s) and ``step``.
+
+    Notes
+    -----
+    The state starts at the exact static equilibrium under W with zero roughness (f_v = W,
+    f_l = 0); a roughness that does not start at zero therefore gives a start-up transient (fade
+    it in, see :func:`wheelrail.excitation.synthesis.generate`). Equations: wheel (5)-(6), Hertz
+    contact
+    (7), lateral contact (8), (11), (13) or (12), kinematics (9), torque (10), track (1)-(4).
+
+    Examples
+    --------
+    >>> import numpy as np, wheelrail
+    >>> dt = 2e-6
+    >>> t = np.arange(5000) * dt
+    >>> r = 2e-6 * np.sin(2 * np.pi * 900 * t)            # 2 um at 900 Hz
+    >>> res = wheelrail.simulate(r, dt, load=100e3, offset=0.010)
+    >>> res.vertical_force.shape
+    (5000,)
+    >>> bool(res.in_contact.all())
+    True
+    """
+    # The model first: a units slip in the offset or the speed is named before dt is judged.
+    discrete, moving = _discrete_track(track, position, moving)
+    # On a discrete track the lateral, cross and torsional blocks are Table 2's.
+    args, (track, wheel, contact) = _kernel_args(
+        load, offset, speed, lateral, None if discrete is not None else track, wheel, contact
+    )
+    r = np.asarray(roughness)
+    if r.ndim != 1:
+        raise validation.error("roughness", f"expected a 1-D array, got shape {r.shape}")
+    if r.dtype == bool or not (
+        np.issubdtype(r.dtype, np.floating) or np.issubdtype(r.dtype, np.integer)
+    ):
+        raise validation.error("roughness", f"expected real numbers, got dtype {r.dtype}")
+    # Contiguous and aligned (an unpickled array can be unaligned, which the kernel refuses).
+    r = np.require(r, dtype=np.float64, requirements=["C", "A"])
+    dt = validation.real("dt", dt)
+    names = _outputs(outputs)
+    every = _every(every)
+    settle = validation.non_negative("settle", settle)
+    # The RK4 stability limit of the linearised model (an eigenvalue problem, ~0.5 ms) depends only
+    # on the model, so it is cached; a dt beyond it goes to the kernel's own check, which raises
+    # the error with the limit and the limiting mode.
+    limit = _stability_limit(
+        track, wheel, contact, args["load"], args["offset"], args["speed"], args["lateral"]
+    )
+    if discrete is not None:
+        return _simulate_discrete(
+            r, dt, args, discrete, wheel, contact, limit, names, every, settle, position, moving
+        )
+    out = _core.simulate(
+        r,
+        dt,
+        model=args,
+        check_step=not dt <= limit,
+        outputs=None if names is None else list(names),
+        every=every,
+        settle=settle_index(settle, dt) if dt > 0.0 else 0,
+    )
+    time = np.arange(0, r.size, every, dtype=np.float64) * dt
+    return _result(out, time, r, dt, every, settle, args, track, wheel, contact)
+
+
+def stable_time_step(
+    *, load=100e3, offset=0.010, speed=SPEED, lateral=True, track=None, wheel=None, contact=None
+) -> float:
+    """The largest RK4 step (s) stable for the model linearised at static equilibrium.
+
+    Every eigenvalue lambda of the Jacobian at static equilibrium must satisfy
+    |R(lambda dt)| <= 1 with R the RK4 amplification polynomial.  For the paper's case the limit,
+    about 8.6e-6 s, is set by the small mass on the creep damper (lambda ~ -c/m).  The creep damper
+    grows with f_v^(2/3), so during impacts the limit shrinks; the kernel watches for that while
+    stepping.  Use a step well below this limit for accuracy (2e-6 s for the paper's case).
+
+    Examples
+    --------
+    >>> import wheelrail
+    >>> round(wheelrail.stable_time_step() * 1e6, 2)   # us, the paper's case
+    8.6
+    >>> wheelrail.stable_time_step(contact=wheelrail.Contact(small_mass=2.0)) > 8.6e-6
+    True
+    """
+    args, (track, wheel, contact) = _kernel_args(
+        load, offset, speed, lateral, track, wheel, contact
+    )
+    return _stability_limit(
+        track, wheel, contact, args["load"], args["offset"], args["speed"], args["lateral"]
+    )

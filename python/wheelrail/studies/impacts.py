@@ -1,0 +1,471 @@
+"""Impact studies: one defect at many speeds, and the ``wheelrail impact`` command.
+
+:func:`impact_study` drives :func:`wheelrail.simulate` with a defect's wheel-centre trajectory
+(:meth:`wheelrail.excitation.defects.Profile.trajectory`) at each speed, in parallel threads (the
+kernel
+releases the GIL), and tabulates per speed the peak and minimum vertical force, the time out of
+contact, the number of impacts after loss of contact, the peak lateral force and the peak rail
+displacements.  What such a study shows for a wheel flat: ``docs/impacts.md``.
+"""
+
+from __future__ import annotations
+
+from concurrent.futures import ThreadPoolExecutor
+from dataclasses import dataclass
+
+import numpy as np
+
+from .. import _validation as validation
+from .._core import SimulationError
+from .._parallel import available_cores
+from ..excitation.defects import DEFAULT_WHEEL_RADIUS, Profile
+
+__all__ = ["impact_study", "ImpactStudy"]
+
+#: Smooth running before the defect arrives, s (the state starts in static equilibrium, so this
+#: is only a margin for the plots).
+DEFAULT_LEAD = 0.005
+
+
+#: Running after the defect has passed, s: the force peaks within ~2 ms of the re-contact, and the
+#: P2 (wheel-on-track, ~60-100 Hz) oscillation has decayed to a few per cent after 20-30 ms.
+DEFAULT_TAIL = 0.030
+
+
+#: The step at each speed is at most this fraction of the RK4 stability limit at static
+#: equilibrium (:func:`wheelrail.stable_time_step`).  The limit is set by the small mass on the
+#: creep damper, c = E^(1/3) f_v^(2/3) / V (eq. 13): it shrinks as 1/V (0.6 us at 10 km/h
+#: against 8.6 us at 140 km/h for the paper's case) and as f_v^(-2/3) during an impact, so 0.35
+#: leaves room for peaks up to (1/0.35)^(3/2) = 4.8 W before the kernel's own check would stop.
+STEP_FRACTION = 0.35
+
+
+#: Halvings of the step tried when the kernel still stops on its stability check at a speed.
+RETRIES = 2
+
+
+_COLUMNS = (
+    ("speed_m_s", "speeds"),
+    ("speed_km_h", None),
+    ("time_step_s", "time_steps"),
+    ("peak_vertical_force_N", "peak_vertical_force"),
+    ("min_vertical_force_N", "min_vertical_force"),
+    ("time_out_of_contact_s", "time_out_of_contact"),
+    ("impacts", "impacts"),
+    ("peak_lateral_force_N", "peak_lateral_force"),
+    ("peak_rail_vertical_m", "peak_rail_vertical"),
+    ("peak_rail_lateral_m", "peak_rail_lateral"),
+)
+
+
+def _speeds(value):
+    try:
+        v = np.array(value, dtype=np.float64).ravel()
+    except (TypeError, ValueError):
+        raise validation.error("speeds", f"expected real numbers (m/s), got {value!r}") from None
+    if v.size == 0:
+        raise validation.error("speeds", "must not be empty")
+    bad = ~(np.isfinite(v) & (v > 0.0))
+    if bad.any():
+        i = int(np.argmax(bad))
+        raise validation.error(
+            "speeds", f"must be finite and positive (m/s), got {v[i]!r} at index {i}"
+        )
+    return v
+
+
+def _changes(profile):
+    """Running distance over which the profile changes (first and last x where z steps)."""
+    moving = np.flatnonzero(np.diff(profile.z) != 0.0)
+    if moving.size == 0:
+        raise validation.error("defect", "the profile is constant: there is no defect to study")
+    return float(profile.x[moving[0]]), float(profile.x[moving[-1] + 1])
+
+
+@dataclass(frozen=True, eq=False)
+class ImpactStudy:
+    """The result of :func:`impact_study`: one row per speed (numpy arrays, SI units).
+
+    Attributes
+    ----------
+    speeds : ndarray
+        V, m/s.
+    peak_vertical_force, min_vertical_force : ndarray
+        max and min of f_v over the run, N (min 0 when the wheel leaves the rail).
+    time_out_of_contact : ndarray
+        Total time with f_v = 0, s.
+    impacts : ndarray of int
+        Re-contacts after a loss of contact (each one an impact).
+    peak_lateral_force : ndarray
+        max |f_l|, N: the lateral force on the rail, coupled to the vertical impact through the
+        offset (eq. 9-10).
+    peak_rail_vertical : ndarray
+        max x_r, m (downward, from the unloaded rail: includes the static deflection).
+    peak_rail_lateral : ndarray
+        max |y_r|, m.
+    time_steps : ndarray
+        The step used at each speed, s: ``min(dt, STEP_FRACTION * stable_time_step)``, halved
+        (up to twice) if the kernel's stability check still stopped the run.
+    static_rail_vertical, static_rail_lateral : float
+        x_r and y_r under the static load, m (the static torque W delta turns the head, so y_r
+        is not 0 at rest; ``peak_rail_*`` minus these is the dynamic part).
+    defect, input : Profile
+        The defect and the profile that drove the contact (its trajectory, or the raw profile).
+    load, offset, dt, lead, tail : float
+        W (N), delta (m), the step (s), and the smooth running before and after the defect (s).
+    simulate_options : dict
+        The other keyword arguments given to :func:`wheelrail.simulate` (track, wheel, ...).
+    """
+
+    speeds: np.ndarray
+    peak_vertical_force: np.ndarray
+    min_vertical_force: np.ndarray
+    time_out_of_contact: np.ndarray
+    impacts: np.ndarray
+    peak_lateral_force: np.ndarray
+    peak_rail_vertical: np.ndarray
+    peak_rail_lateral: np.ndarray
+    time_steps: np.ndarray
+    static_rail_vertical: float
+    static_rail_lateral: float
+    defect: Profile
+    input: Profile
+    load: float
+    offset: float
+    dt: float
+    lead: float
+    tail: float
+    simulate_options: dict
+
+    @property
+    def contact_loss_speed(self):
+        """The lowest studied speed at which the wheel leaves the rail, m/s (None if none)."""
+        lost = np.flatnonzero(self.time_out_of_contact > 0.0)
+        return None if lost.size == 0 else float(self.speeds[lost[0]])
+
+    def columns(self):
+        """The table as ``{column name: array}`` (the CSV's columns, SI units)."""
+        out = {}
+        for name, attr in _COLUMNS:
+            out[name] = self.speeds * 3.6 if attr is None else getattr(self, attr)
+        return out
+
+    def to_pandas(self):
+        """The table as a :class:`pandas.DataFrame` (needs pandas)."""
+        import pandas as pd
+
+        return pd.DataFrame(self.columns())
+
+    def to_csv(self, path):
+        """Write the table as CSV: a comment header with the case, then one row per speed."""
+        cols = self.columns()
+        lines = [
+            f"# impact study: {self.defect.name or 'defect'}",
+            f"# load_N: {self.load!r}",
+            f"# offset_m: {self.offset!r}",
+            f"# dt_s: {self.dt!r}",
+            f"# static_rail_vertical_m: {self.static_rail_vertical!r}",
+            f"# static_rail_lateral_m: {self.static_rail_lateral!r}",
+            ",".join(cols),
+        ]
+        rows = np.column_stack([np.asarray(v, dtype=float) for v in cols.values()])
+        for row, n in zip(rows, self.impacts):
+            values = [f"{v!r}" for v in row.tolist()]
+            values[6] = str(int(n))
+            lines.append(",".join(values))
+        with open(path, "w", encoding="utf-8", newline="\n") as handle:
+            handle.write("\n".join(lines) + "\n")
+
+    def summary(self):
+        """A short text table (kN, mm, km/h)."""
+        head = (
+            f"{self.defect.name or 'defect'}: W = {self.load / 1e3:g} kN, "
+            f"offset = {self.offset * 1e3:g} mm, dt = {self.dt:g} s"
+        )
+        lines = [
+            head,
+            " V km/h  max f_v kN  min f_v kN  out of contact ms  impacts  max|f_l| kN",
+        ]
+        for i, v in enumerate(self.speeds):
+            lines.append(
+                f"{v * 3.6:7.1f}  {self.peak_vertical_force[i] / 1e3:10.1f}  "
+                f"{self.min_vertical_force[i] / 1e3:10.1f}  "
+                f"{self.time_out_of_contact[i] * 1e3:17.3f}  {int(self.impacts[i]):7d}  "
+                f"{self.peak_lateral_force[i] / 1e3:11.2f}"
+            )
+        loss = self.contact_loss_speed
+        lines.append(
+            "no loss of contact at these speeds"
+            if loss is None
+            else f"loss of contact from {loss * 3.6:g} km/h"
+        )
+        return "\n".join(lines)
+
+    def run(self, speed):
+        """Re-run one speed and return its full :class:`wheelrail.SimulationResult`.
+
+        A studied speed is re-run with the step it used; another speed with the step rule of
+        :func:`impact_study`.
+        """
+        from ..simulation.run import simulate
+
+        speed = float(_speeds([speed])[0])
+        match = np.flatnonzero(np.isclose(self.speeds, speed, rtol=1e-12, atol=0.0))
+        if match.size:
+            dt = float(self.time_steps[match[0]])
+        else:
+            dt = _step_rule(self.dt, speed, self.load, self.offset, self.simulate_options)
+        r = _series(self.input, speed, dt, self.lead, self.tail)
+        return simulate(
+            r, dt, load=self.load, offset=self.offset, speed=speed, **self.simulate_options
+        )
+
+    # --------------------------------------------------------------------------------- plots
+    def plot_peaks(self, ax=None):
+        """Peak and minimum f_v and peak |f_l| against speed, the static load and the
+        contact-loss speed marked.  Returns the figure (needs matplotlib)."""
+        import matplotlib.pyplot as plt
+
+        if ax is None:
+            fig, ax = plt.subplots(figsize=(7, 4.2), constrained_layout=True)
+        else:
+            fig = ax.figure
+        v = self.speeds * 3.6
+        ax.plot(v, self.peak_vertical_force / 1e3, "o-", label="peak $f_v$")
+        ax.plot(v, self.min_vertical_force / 1e3, "s-", label="minimum $f_v$")
+        ax.plot(v, self.peak_lateral_force / 1e3, "^-", label="peak $|f_l|$")
+        ax.axhline(
+            self.load / 1e3,
+            color="k",
+            ls="--",
+            lw=1,
+            label=f"static load W = {self.load / 1e3:g} kN",
+        )
+        loss = self.contact_loss_speed
+        if loss is not None:
+            ax.axvline(
+                loss * 3.6,
+                color="C3",
+                ls=":",
+                lw=1.5,
+                label=f"loss of contact from {loss * 3.6:g} km/h",
+            )
+        ax.set_xlabel("speed, km/h")
+        ax.set_ylabel("force, kN")
+        ax.set_title(
+            f"{self.defect.name or 'defect'}; offset {self.offset * 1e3:g} mm", fontsize=10
+        )
+        ax.grid(True, alpha=0.3)
+        ax.legend(fontsize=8)
+        return fig
+
+    def plot_histories(self, speeds, *, window=None):
+        """f_v and f_l against time around the impact at a few speeds (m/s).  Returns the
+        figure (needs matplotlib).  ``window``: (before, after) the defect's arrival, s."""
+        import matplotlib.pyplot as plt
+
+        speeds = _speeds(speeds)
+        before, after = (0.002, 0.025) if window is None else window
+        fig, axes = plt.subplots(2, 1, figsize=(7, 5.5), sharex=True, constrained_layout=True)
+        for v in speeds:
+            res = self.run(v)
+            t = res.time - self.lead
+            keep = (t >= -before) & (t <= after)
+            label = f"{v * 3.6:g} km/h"
+            axes[0].plot(t[keep] * 1e3, res.vertical_force[keep] / 1e3, lw=1, label=label)
+            axes[1].plot(t[keep] * 1e3, res.lateral_force[keep] / 1e3, lw=1, label=label)
+        axes[0].axhline(self.load / 1e3, color="k", ls="--", lw=0.8)
+        axes[0].set_ylabel("$f_v$, kN")
+        axes[1].set_ylabel("$f_l$ on the rail, kN")
+        axes[1].set_xlabel("time after the defect reaches the contact, ms")
+        axes[0].set_title(
+            f"{self.defect.name or 'defect'}; offset {self.offset * 1e3:g} mm", fontsize=10
+        )
+        for ax in axes:
+            ax.grid(True, alpha=0.3)
+            ax.legend(fontsize=8)
+        return fig
+
+
+#: The keywords of :func:`wheelrail.simulate` that an impact study passes on (load, offset and
+#: speed are its own; the recording options are not: the study keeps what it tabulates).
+_MODEL_OPTIONS = frozenset({"lateral", "track", "wheel", "contact"})
+
+
+def _step_rule(dt, speed, load, offset, options):
+    from ..simulation.run import stable_time_step
+
+    limit = stable_time_step(load=load, offset=offset, speed=speed, **options)
+    return min(dt, STEP_FRACTION * limit)
+
+
+def _series(profile, speed, dt, lead, tail):
+    first, last = _changes(profile)
+    start = lead - first / speed  # the first change arrives at t = lead
+    duration = lead + (last - first) / speed + tail
+    return profile.series(dt, duration, speed=speed, start=start, repeat=False)
+
+
+def impact_study(
+    defect,
+    speeds,
+    *,
+    load=100e3,
+    offset=0.010,
+    wheel_radius=None,
+    trajectory=True,
+    dt=1e-6,
+    lead=DEFAULT_LEAD,
+    tail=DEFAULT_TAIL,
+    workers=None,
+    **simulate_options,
+):
+    """Run one defect at many speeds and tabulate the impact (one row per speed).
+
+    At each speed V the contact is driven by the defect's wheel-centre trajectory (or, with
+    ``trajectory=False``, the raw profile), one passage, starting ``lead`` s before the defect
+    reaches the contact and ending ``tail`` s after it has passed; the runs go to a thread pool
+    (:func:`wheelrail.simulate` releases the GIL).
+
+    Parameters
+    ----------
+    defect : Profile
+        The defect (e.g. :func:`wheelrail.excitation.defects.wheel_flat`).
+    speeds : array_like
+        V, m/s, each positive.
+    load : float
+        W, the static wheel load, N (default 100 kN).
+    offset : float
+        delta, the contact offset from the rail centre line, m (default 10 mm).
+    wheel_radius : float, optional
+        R, m, of the rolling circle for the trajectory.  Default: a wheel defect's own radius,
+        ``defect.period / (2 pi)`` (a flat made with ``wheel_radius=0.3`` rolls on R = 0.3 m);
+        for a rail defect the paper's 0.46 m.  A value that contradicts a wheel defect's period
+        is refused.
+    trajectory : bool
+        True (default): drive the contact with ``defect.trajectory(wheel_radius)``.
+    dt : float
+        Largest time step, s (default 1 us: peak f_v converged to < 0.5 % against 0.5 us for a
+        50 mm flat at 50 and 120 km/h, see ``docs/impacts.md``).  At low speed the creep damper
+        forces a smaller step: each speed uses ``min(dt, STEP_FRACTION * stable_time_step)``
+        (recorded in ``time_steps``).
+    lead, tail : float
+        Smooth running before and after the defect, s (defaults 5 ms and 30 ms).
+    workers : int, optional
+        Threads (default: the number of CPUs, at most the number of speeds).
+    **simulate_options
+        Passed to :func:`wheelrail.simulate` (``lateral``, ``track``, ``wheel``, ``contact``).
+
+    Returns
+    -------
+    ImpactStudy
+
+    Raises
+    ------
+    InputError
+        If ``defect`` is not a Profile or is constant, a speed is not finite and positive, ``dt``,
+        ``lead`` or ``tail`` are invalid, or :func:`wheelrail.simulate` refuses an argument.
+    SimulationError
+        If the kernel fails at a speed (the message names it).
+
+    Examples
+    --------
+    >>> import wheelrail as wr
+    >>> flat = wr.excitation.defects.wheel_flat(0.05)
+    >>> study = wr.impact_study(flat, [30 / 3.6, 200 / 3.6], dt=2e-6)
+    >>> bool(study.peak_vertical_force[1] > study.peak_vertical_force[0] > 100e3)
+    True
+    >>> study.impacts.tolist()
+    [0, 1]
+    """
+    from ..simulation.run import simulate
+
+    if not isinstance(defect, Profile):
+        raise validation.error(
+            "defect",
+            f"expected a wheelrail.Profile, got {type(defect).__name__}",
+        )
+    v = _speeds(speeds)
+    for name, value in (("dt", dt), ("lead", lead), ("tail", tail)):
+        validation.positive(name, value)  # s
+    if workers is not None:
+        workers = validation.integer("workers", workers, minimum=1)
+    trajectory = validation.boolean("trajectory", trajectory)
+    unknown = sorted(set(simulate_options) - _MODEL_OPTIONS)
+    if unknown:
+        raise validation.error(
+            unknown[0],
+            f"not a model option of impact_study (expected some of {sorted(_MODEL_OPTIONS)}), "
+            f"got {unknown[0]}={simulate_options[unknown[0]]!r}",
+        )
+    own = None if defect.period is None else defect.period / (2.0 * np.pi)
+    if wheel_radius is None:
+        wheel_radius = DEFAULT_WHEEL_RADIUS if own is None else own
+    wheel_radius = validation.positive("wheel_radius", wheel_radius)
+    if own is not None and abs(wheel_radius - own) > 1e-9 * own:
+        raise validation.error(
+            "wheel_radius",
+            f"the wheel defect repeats every {defect.period:.6g} m (R = {own:.6g} m); a different "
+            f"rolling radius contradicts it, got {wheel_radius!r} m",
+        )
+    drive = defect.trajectory(wheel_radius) if trajectory else defect
+    _changes(drive)
+    # the argument checks and the static state once, on smooth rail (fails fast on bad options)
+    step0 = _step_rule(dt, float(v[0]), load, offset, simulate_options)
+    still = simulate(
+        np.zeros(3), step0, load=load, offset=offset, speed=float(v[0]), **simulate_options
+    )
+
+    def one(speed):
+        h = _step_rule(dt, speed, load, offset, simulate_options)
+        for attempt in range(RETRIES + 1):
+            r = _series(drive, speed, h, lead, tail)
+            try:
+                res = simulate(r, h, load=load, offset=offset, speed=speed, **simulate_options)
+                break
+            except SimulationError as exc:
+                if attempt == RETRIES:
+                    raise SimulationError(
+                        f"speed {speed!r} m/s ({speed * 3.6:g} km/h), dt = {h:g} s: {exc}"
+                    ) from exc
+                h *= 0.5
+        c = res.in_contact
+        return (
+            float(res.vertical_force.max()),
+            float(res.vertical_force.min()),
+            float(np.count_nonzero(~c) * h),  # at the step this speed ran with
+            int(np.count_nonzero(~c[:-1] & c[1:])),
+            float(np.abs(res.lateral_force).max()),
+            float(res.rail_vertical.max()),
+            float(np.abs(res.rail_lateral).max()),
+            h,
+        )
+
+    n_workers = workers or min(available_cores(), v.size)
+    if n_workers == 1:
+        rows = [one(s) for s in v]
+    else:
+        with ThreadPoolExecutor(max_workers=n_workers) as pool:
+            rows = list(pool.map(one, v.tolist()))
+    table = np.array([r for r in rows], dtype=float)
+    return ImpactStudy(
+        speeds=v,
+        peak_vertical_force=table[:, 0],
+        min_vertical_force=table[:, 1],
+        time_out_of_contact=table[:, 2],
+        impacts=table[:, 3].astype(np.int64),
+        peak_lateral_force=table[:, 4],
+        peak_rail_vertical=table[:, 5],
+        peak_rail_lateral=table[:, 6],
+        time_steps=table[:, 7],
+        static_rail_vertical=float(still.rail_vertical[0]),
+        static_rail_lateral=float(still.rail_lateral[0]),
+        defect=defect,
+        input=drive,
+        load=float(load),
+        offset=float(offset),
+        dt=float(dt),
+        lead=float(lead),
+        tail=float(tail),
+        simulate_options=dict(simulate_options),
+    )

@@ -1,0 +1,310 @@
+"""The result of a parameter sweep: ensembles on a grid, as arrays and an xarray Dataset.
+
+Examples
+--------
+>>> import wheelrail as wr
+>>> res = wr.sweep({"offset": [0.0, 0.01]}, 2, seed=0, duration=0.02)
+>>> res
+SweepResult({offset: 2}, n=2, seed=0, streams='point', failed=0)
+>>> res.statistics["peak_vertical_force"].shape    # [offset, realisation]
+(2, 2)
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+from dataclasses import dataclass
+from functools import cached_property
+from typing import Any
+
+import numpy as np
+
+from .. import _validation as validation
+from ..simulation.result import SimulationResult
+from .ensemble_result import BAND_OUTPUTS, EnsembleResult
+
+__all__ = ["SweepResult"]
+
+
+@dataclass(frozen=True, eq=False, repr=False)
+class SweepResult:
+    """The statistics of a parameter sweep (:func:`sweep`), one ensemble per grid point.
+
+    Axis convention: every array is indexed ``[i_axis1, i_axis2, ..., realisation]`` with the
+    grid axes in the order of the grid (``dims``), then (band levels) the band.
+
+    Attributes
+    ----------
+    axes : dict of str to tuple
+        The coordinate values of each grid axis, in order (for ``track``: its labels).
+    n, seed, streams
+        Realisations per point, the root seed and the seed scheme (module docstring).
+    statistics : dict of str to ndarray (*shape, n)
+        The statistics of :class:`wheelrail.EnsembleResult` by the same names (NaN, or -1 for
+        ``contact_loss_events``, where a realisation failed), and ``ok``.
+    band_levels : dict of str to ndarray (*shape, n, bands)
+        One-third-octave band levels, dB, by output (``vertical_force``, ...), as
+        :attr:`wheelrail.EnsembleResult.band_levels` (over the last
+        :func:`wheelrail.analysis.spectra.fft_length` samples after ``settle``: ``band_start``).
+    band_centres : ndarray
+        Nominal band centres, Hz.
+    failed : tuple of SweepFailure
+        The realisations that failed, with their grid points.
+    ensembles : ndarray of EnsembleResult, shape ``shape``
+        The ensemble of each grid point.
+    tracks : dict of str to TrackModel or DiscreteTrack
+        The track of each label of a ``track`` axis (empty without one).
+    """
+
+    axes: dict
+    n: int
+    seed: int
+    streams: str
+    statistics: dict
+    band_levels: dict
+    band_centres: np.ndarray
+    failed: tuple
+    ensembles: np.ndarray
+    tracks: dict
+    _units: dict
+
+    def __repr__(self):
+        grid = ", ".join(f"{k}: {len(v)}" for k, v in self.axes.items())
+        return (
+            f"SweepResult({{{grid}}}, n={self.n}, seed={self.seed}, streams={self.streams!r}, "
+            f"failed={len(self.failed)})"
+        )
+
+    @property
+    def dims(self) -> tuple:
+        """The grid axes' names, in order."""
+        return tuple(self.axes)
+
+    @property
+    def shape(self) -> tuple:
+        """The grid's shape (one length per axis)."""
+        return tuple(len(v) for v in self.axes.values())
+
+    def points(self):
+        """Every grid point as ``{axis: value}``, in grid (C) order."""
+        for values in itertools.product(*self.axes.values()):
+            yield dict(zip(self.axes, values))
+
+    def _locate(self, point: dict) -> tuple:
+        point = {k.replace("__", "."): v for k, v in point.items()}
+        unknown = [k for k in point if k not in self.axes]
+        if unknown:
+            raise validation.error(
+                unknown[0], f"not an axis of this sweep, expected one of {self.dims}, got {point}"
+            )
+        index = []
+        for name, labels in self.axes.items():
+            if name not in point:
+                if len(labels) == 1:
+                    index.append(0)
+                    continue
+                raise validation.error(name, f"the grid point needs a value, got {point}")
+            v = point[name]
+            hits = [k for k, x in enumerate(labels) if type(x) is type(v) and x == v]
+            if not hits and isinstance(labels[0], float):
+                # a value typed again (0.015 for 0:0.03:0.005) matches to 1e-9 of the axis scale
+                scale = max(abs(x) for x in labels) or 1.0
+                w = validation.real(name, v)
+                hits = [k for k, x in enumerate(labels) if abs(x - w) <= 1e-9 * scale]
+            if not hits:
+                raise validation.error(name, f"not on the axis {list(labels)}, got {v!r}")
+            index.append(hits[0])
+        return tuple(index)
+
+    def at(self, **point) -> EnsembleResult:
+        """The :class:`~wheelrail.EnsembleResult` of a grid point (``axis=value``; a dotted name
+        as ``contact__small_mass=1.0`` or ``**{"contact.small_mass": 1.0}``; an axis of one
+        value may be left out)."""
+        return self.ensembles[self._locate(point)]
+
+    def point_seed(self, **point) -> int:
+        """The root seed of a grid point's ensemble (its realisation ``i`` is
+        ``SeedSequence(point_seed, spawn_key=(i,))``)."""
+        return self.at(**point).seed
+
+    def roughness(self, i: int, **point) -> np.ndarray:
+        """The roughness series of realisation ``i`` at a grid point, m (exactly the kernel's:
+        :meth:`wheelrail.EnsembleResult.roughness`)."""
+        return self.at(**point).roughness(i)
+
+    def simulate(self, i: int, **point) -> SimulationResult:
+        """Re-run realisation ``i`` of a grid point with :func:`wheelrail.simulate`: the same
+        roughness and model (on a discrete track its position too) and the sweep's settle, so
+        the series give the sweep's statistics at that point
+        (:meth:`wheelrail.EnsembleResult.simulate`)."""
+        return self.at(**point).simulate(i)
+
+    @cached_property
+    def data(self):
+        """The sweep as an ``xarray.Dataset``: dimensions the grid axes and ``realisation``
+        (and ``band`` for the band levels ``band_levels_<output>``), coordinates and variables
+        with ``units`` attributes, the point seeds as ``point_seed``. Needs xarray (``pip
+        install "wheelrail[xarray]"``)."""
+        try:
+            import xarray as xr
+        except ImportError as exc:
+            raise ImportError(
+                'SweepResult.data needs xarray: pip install "wheelrail[xarray]" (the numpy '
+                "arrays are in .statistics and .band_levels)"
+            ) from exc
+        dims = self.dims
+        coords: dict[str, Any] = {
+            name: (name, np.asarray(labels), {"units": self._units[name]})
+            for name, labels in self.axes.items()
+        }
+        coords["realisation"] = ("realisation", np.arange(self.n), {"units": "1"})
+        coords["band"] = ("band", self.band_centres, {"units": "Hz", "long_name": "band centre"})
+        variables: dict[str, Any] = {}
+        for name, values in self.statistics.items():
+            variables[name] = (dims + ("realisation",), values, {"units": self._units[name]})
+        for output, levels in self.band_levels.items():
+            unit = "dB re 1 N" if BAND_OUTPUTS[output] == 1.0 else "dB re 1 um"
+            variables[f"band_levels_{output}"] = (dims + ("realisation", "band"), levels, {
+                "units": unit, "long_name": f"one-third-octave band level of {output}"
+            })  # fmt: skip
+        seeds = np.array([e.seed for e in self.ensembles.flat], dtype=np.int64)
+        variables["point_seed"] = (dims, seeds.reshape(self.shape), {"units": "1"})
+        first = self.ensembles.flat[0]
+        attrs = {
+            "n": self.n,
+            "seed": self.seed,
+            "streams": self.streams,
+            "dt": first.dt,
+            "duration": first.duration,
+            "settle": first.settle,
+            "spectrum": getattr(first.spectrum, "name", "") or "",
+            "source": "wheelrail.sweep",
+        }
+        return xr.Dataset(variables, coords=coords, attrs=attrs)
+
+    def to_pandas(self, bands: bool = False):
+        """The statistics in long format: one row per grid point and realisation (a
+        MultiIndex of the axes and ``realisation``), the columns of
+        :meth:`wheelrail.EnsembleResult.to_pandas`. Needs pandas."""
+        try:
+            import pandas as pd
+        except ImportError as exc:  # pragma: no cover - depends on the environment
+            raise ImportError("to_pandas() needs pandas: pip install pandas") from exc
+        frames = []
+        for point, ens in zip(self.points(), self.ensembles.flat):
+            frame = ens.to_pandas(bands=bands).reset_index()
+            for k, name in enumerate(self.dims):
+                frame.insert(k, name, point[name])
+            frames.append(frame)
+        return pd.concat(frames, ignore_index=True).set_index([*self.dims, "realisation"])
+
+    def to_csv(self, path) -> None:
+        """Write the long-format table of :meth:`to_pandas` (without bands) as CSV, no pandas
+        needed."""
+        names = list(self.statistics)
+        with open(path, "w", encoding="utf-8", newline="\n") as handle:
+            handle.write(",".join([*self.dims, "realisation", *names]) + "\n")
+            for idx, point in zip(np.ndindex(*self.shape), self.points()):
+                for i in range(self.n):
+                    cells = [str(point[d]) for d in self.dims] + [str(i)]
+                    for name in names:
+                        v = self.statistics[name][idx + (i,)]
+                        cells.append(str(int(v)) if v.dtype.kind in "biu" else repr(float(v)))
+                    handle.write(",".join(cells) + "\n")
+
+    def write(self, path) -> str:
+        """Write the dataset: netCDF (``path`` + ``.nc``) through xarray's first available
+        backend (netCDF4, h5netcdf or scipy), else CSV (``path`` + ``.csv``, :meth:`to_csv`).
+        Returns the file written."""
+        try:
+            data = self.data
+        except ImportError:
+            data = None
+        if data is not None:
+            engines = [e for e in ("netcdf4", "h5netcdf", "scipy") if _has_engine(e)]
+            if engines:
+                if engines[0] == "scipy":  # netCDF3: 64-bit integers as text, booleans as int8
+                    data = data.assign(point_seed=data.point_seed.astype(str))
+                target = f"{path}.nc"
+                data.to_netcdf(target, engine=engines[0])
+                return target
+        target = f"{path}.csv"
+        self.to_csv(target)
+        return target
+
+    def percentiles(self, statistic: str, q=(5, 50, 95)) -> np.ndarray:
+        """Percentiles ``q`` (%) of a statistic over the successful realisations of each grid
+        point, shape ``(len(q), *shape)`` (``shape`` for a scalar ``q``); NaN at a point where
+        no realisation completed."""
+        validation.one_of("statistic", statistic, tuple(self.statistics))
+        x = np.where(self.statistics["ok"], self.statistics[statistic], np.nan).astype(float)
+        qa = np.atleast_1d(np.asarray(q, dtype=float))
+        out = np.full((qa.size, *x.shape[:-1]), np.nan)
+        # (points without a completed realisation are left NaN explicitly: numpy would warn)
+        some = np.any(~np.isnan(x), axis=-1)
+        if np.any(some):
+            out[:, some] = np.nanpercentile(x[some], qa, axis=-1)
+        return out[0] if np.ndim(q) == 0 else out
+
+    def plot(self, statistics=None, q=(5, 50, 95)):
+        """Each statistic against the first axis: the median over realisations as a line with
+        the band between the lowest and highest percentile of ``q`` shaded; every combination
+        of the other axes a line of its own. matplotlib is imported here.
+
+        Returns
+        -------
+        matplotlib.figure.Figure
+        """
+        import matplotlib.pyplot as plt
+
+        names = [s for s in (statistics or self.statistics) if s != "ok"]
+        q = tuple(float(v) for v in np.atleast_1d(q))
+        cols = 2 if len(names) > 1 else 1
+        rows = math.ceil(len(names) / cols)
+        fig, axs = plt.subplots(rows, cols, figsize=(6.0 * cols, 2.6 * rows), squeeze=False)
+        first = self.dims[0]
+        labels = self.axes[first]
+        numeric = isinstance(labels[0], float)
+        x = np.asarray(labels, dtype=float) if numeric else np.arange(len(labels))
+        others = [d for d in self.dims[1:]]
+        combos = list(itertools.product(*(range(len(self.axes[d])) for d in others)))
+        for a, name in zip(axs.flat, names):
+            p = self.percentiles(name, q)  # (len(q), *shape)
+            p = p.reshape(len(q), len(labels), -1)
+            for k, combo in enumerate(combos):
+                lab = ", ".join(f"{d}={_label(self.axes[d][j])}" for d, j in zip(others, combo))
+                (line,) = a.plot(x, p[len(q) // 2, :, k], marker="o", ms=3, label=lab or None)
+                a.fill_between(x, p[0, :, k], p[-1, :, k], color=line.get_color(), alpha=0.2)
+            unit = self._units.get(name, "")
+            a.set_ylabel(f"{name}\n{unit}" if unit and unit != "1" else name, fontsize="small")
+            a.grid(True, alpha=0.3)
+            if not numeric:
+                a.set_xticks(x)
+                a.set_xticklabels([str(v) for v in labels])
+        for a in list(axs.flat)[len(names) :]:
+            a.set_visible(False)
+        for a in axs[-1]:
+            unit = self._units[first]
+            a.set_xlabel(f"{first}, {unit}" if unit and unit != "1" else first)
+        if combos and others:
+            axs.flat[0].legend(fontsize="x-small")
+        fig.suptitle(
+            f"{self.n} realisations per grid point: median, {q[0]:g}-{q[-1]:g} % band",
+            fontsize="medium",
+        )
+        fig.tight_layout()
+        return fig
+
+
+def _label(value):
+    return f"{value:g}" if isinstance(value, float) else str(value)
+
+
+def _has_engine(name):
+    module = {"netcdf4": "netCDF4", "h5netcdf": "h5netcdf", "scipy": "scipy.io"}[name]
+    try:
+        __import__(module)
+    except ImportError:
+        return False
+    return True

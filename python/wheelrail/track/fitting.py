@@ -1,0 +1,770 @@
+"""Fit receptances with stable rational transfer functions, section 3, eq. (1).
+
+The paper fitted each rail receptance alpha(f) with MATLAB's ``invfreqs`` at orders (m, n) = (3, 4)
+vertical, (7, 8) lateral, (9, 10) cross and (13, 14) torsional (Table 2), and required every pole of
+H(s) = B(s) / A(s) in the left half-plane.  scipy has no ``invfreqs``; this module provides two
+fitters that return a :class:`~wheelrail.track.TransferFunction`:
+
+``"invfreqs"``
+    Levi's linearised least squares, Sanathanan-Koerner (SK) iterations, then damped Gauss-Newton
+    (Levenberg-Marquardt) on the weighted output error, as ``invfreqs(h, w, m, n, wt, iter)``.
+``"vector-fitting"``
+    Relaxed vector fitting (Gustavsen & Semlyen 1999; Gustavsen 2006) with pole flipping; the
+    numerator is then identified with the poles fixed and converted to ``b``, ``a``.
+
+Both work on the scaled frequency s / omega_0 (omega_0 = :data:`~wheelrail.track.FREQUENCY_SCALE`)
+and the scaled response H / median|H|, with every least-squares column normalised: Table 2's
+coefficients span 1e-6 ... 1e55 and an unscaled port loses the poles.  Right-half-plane poles are
+reflected into the left half-plane and the remaining coefficients refitted; a pole that cannot be
+moved off the imaginary axis is refused with an error that names it.  See ``docs/fitting.md``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .. import _validation as validation
+from .._core import InputError
+from .model import FREQUENCY_SCALE, PAPER_ORDERS, TrackModel, TransferFunction
+from .receptance_csv import read_receptance_csv
+
+__all__ = ["FIT_METHODS", "fit_receptance", "fit_track", "fit_track_csv", "FitQuality"]
+
+#: Fitting methods accepted by :func:`fit_receptance`.
+FIT_METHODS = ("invfreqs", "vector-fitting")
+
+
+_TRACK_NAMES = ("vertical", "lateral", "cross", "torsional")
+
+
+# A fitted pole p counts as stable when Re(p) < -_MARGIN * max(|p|, omega_min) (omega_min the lowest
+# fitted angular frequency).  Reflection leaves a pole on the imaginary axis where it is, so a pole
+# of the data that is undamped to within this margin (a loss factor below ~2e-6, or a rigid-body
+# pole at s = 0) cannot be made stable and is refused.
+_MARGIN = 1e-6
+
+
+# Iteration limits and tolerances (scaled variables).
+_SK_ITERATIONS = 20
+
+
+_GN_ITERATIONS = 50
+
+
+_VF_ITERATIONS = 30
+
+
+_SK_POLE_RTOL = 1e-9
+
+
+_VF_POLE_RTOL = 1e-9
+
+
+_COST_RTOL = 1e-10
+
+
+_TINY = 1e-300
+
+
+_FAR = 10.0  # vector fitting: poles beyond 10 omega_max are spare (see _tame_spare_poles)
+
+
+_GN_FLOOR = 0.1  # Gauss-Newton keeps Re(p) <= -0.1 omega_min (see _gauss_newton)
+
+
+@dataclass(frozen=True)
+class FitQuality:
+    """How well a fitted H(s) reproduces the data it was fitted to, over the fitted band.
+
+    Errors compare the fitted response with the data point by point, over the points that were
+    fitted (non-zero weight): the level error 20 log10 |H_fit / H| in dB and the phase error
+    arg(H_fit / H) in degrees.
+
+    Parameters
+    ----------
+    max_db : float
+        Largest absolute level error, dB.
+    rms_db : float
+        Root-mean-square level error over the points, dB.
+    max_phase_deg : float
+        Largest absolute phase error, degrees.
+    band : tuple of float
+        (f_min, f_max) of the fitted points, Hz.
+    method : str
+        The fitting method, one of :data:`FIT_METHODS`.
+    iterations : int
+        Iterations taken (SK plus Gauss-Newton steps, or vector-fitting pole relocations).
+    points : int
+        Number of frequency points fitted (non-zero weight).
+    pole_range_hz : tuple of float
+        (min, max) of |p| / 2 pi over the poles, Hz.  Spare poles of an over-parametrised fit can
+        land far outside the band (the data cannot place them); the upper value bounds the time
+        step an explicit integrator needs (RK4: dt < 2.8 / max|p|).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from wheelrail import TrackModel
+    >>> f = np.geomspace(50.0, 5000.0, 50)
+    >>> tf = TrackModel.paper().vertical
+    >>> q = FitQuality.measure(tf, f, tf.freqresp(f))   # the model against itself
+    >>> round(q.max_db, 9), q.points
+    (0.0, 50)
+    """
+
+    max_db: float
+    rms_db: float
+    max_phase_deg: float
+    band: tuple[float, float]
+    method: str
+    iterations: int
+    points: int
+    pole_range_hz: tuple[float, float] = (float("nan"), float("nan"))
+
+    @classmethod
+    def measure(
+        cls, tf: TransferFunction, f, H, *, method: str = "", iterations: int = 0
+    ) -> FitQuality:
+        """Compare ``tf.freqresp(f)`` with the data ``H`` (complex, same length as ``f``)."""
+        f = np.asarray(f, dtype=float)
+        ratio = tf.freqresp(f) / np.asarray(H, dtype=complex)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            db = 20.0 * np.log10(np.abs(ratio))
+        deg = np.degrees(np.angle(ratio))
+        return cls(
+            max_db=float(np.max(np.abs(db))),
+            rms_db=float(np.sqrt(np.mean(db**2))),
+            max_phase_deg=float(np.max(np.abs(deg))),
+            band=(float(f[0]), float(f[-1])),
+            method=method,
+            iterations=int(iterations),
+            points=int(f.size),
+            pole_range_hz=(
+                float(np.min(np.abs(tf.poles))) / (2 * np.pi),
+                float(np.max(np.abs(tf.poles))) / (2 * np.pi),
+            ),
+        )
+
+
+def _order(value, name: str, minimum: int) -> int:
+    return validation.integer(name, value, minimum=minimum)
+
+
+def _validate(f, H, num_order, den_order, weights, method):
+    if method not in FIT_METHODS:
+        raise validation.error("method", f"expected one of {FIT_METHODS}, got {method!r}")
+    m = _order(num_order, "num_order", 0)
+    n = _order(den_order, "den_order", 1)
+    if m >= n:
+        raise validation.error(
+            "num_order",
+            f"must be below den_order (got num_order={m}, den_order={n}); the kernel "
+            "needs a strictly proper H(s)",
+        )
+    f = np.asarray(f)
+    if f.ndim != 1 or np.iscomplexobj(f) or f.dtype.kind not in "iuf":
+        raise validation.error("f", "expected a 1-D array of real frequencies in Hz")
+    f = f.astype(np.float64)
+    if not np.all(np.isfinite(f)):
+        raise validation.error(
+            "f", f"contains NaN or inf at index {int(np.argmin(np.isfinite(f)))}"
+        )
+    if f.size and f[0] <= 0.0:
+        raise validation.error("f", f"frequencies must be positive (f[0] = {f[0]:g} Hz)")
+    steps = np.diff(f)
+    if np.any(steps <= 0.0):
+        i = int(np.argmax(steps <= 0.0))
+        raise validation.error(
+            "f",
+            f"frequencies must be strictly increasing (f[{i}] = {f[i]:g} Hz, "
+            f"f[{i + 1}] = {f[i + 1]:g} Hz)",
+        )
+    H = np.asarray(H)
+    if H.ndim != 1 or H.dtype.kind not in "iufc":
+        raise validation.error("H", "expected a 1-D array of complex receptance values")
+    H = H.astype(np.complex128)
+    if H.shape != f.shape:
+        raise validation.error("H", f"expected {f.size} values (one per frequency), got {H.size}")
+    if not np.all(np.isfinite(H)):
+        raise validation.error(
+            "H", f"contains NaN or inf at index {int(np.argmin(np.isfinite(H)))}"
+        )
+    if np.any(H == 0.0):
+        raise validation.error(
+            "H",
+            f"zero at index {int(np.argmax(H == 0.0))}; a receptance must be non-zero for the "
+            "default relative weights and the dB error",
+        )
+    if weights is None:
+        w = 1.0 / np.abs(H)
+    else:
+        w = np.asarray(weights)
+        if w.ndim != 1 or np.iscomplexobj(w) or w.dtype.kind not in "iuf":
+            raise validation.error("weights", "expected a 1-D array of real, non-negative weights")
+        w = w.astype(np.float64)
+        if w.shape != f.shape:
+            raise validation.error("weights", f"expected {f.size} values, got {w.size}")
+        if not np.all(np.isfinite(w)):
+            i = int(np.argmin(np.isfinite(w)))
+            raise validation.error("weights", f"contains NaN or inf at index {i}")
+        if np.any(w < 0.0):
+            raise validation.error(
+                "weights", f"must be non-negative (index {int(np.argmax(w < 0.0))})"
+            )
+    unknowns = m + 1 + n
+    used = int(np.count_nonzero(w))
+    if used < unknowns:
+        raise validation.error(
+            "f",
+            f"{used} frequency points (with non-zero weight) for {unknowns} unknown "
+            f"coefficients at orders ({m}, {n}); give at least {unknowns} points or lower the "
+            "orders",
+        )
+    return f, H, m, n, w
+
+
+@dataclass
+class _Problem:
+    """The fit in scaled variables: s_hat = s / omega_0, H_hat = H / h0, weights normalised."""
+
+    s: np.ndarray  # j omega / omega_0
+    H: np.ndarray  # H / h0
+    w: np.ndarray  # weights on H_hat, max 1
+    h0: float
+    m: int
+    n: int
+    omega_min: float  # smallest scaled angular frequency
+
+    @classmethod
+    def build(cls, f, H, m, n, w) -> _Problem:
+        keep = w > 0.0
+        h0 = float(np.median(np.abs(H[keep])))
+        s = 2j * np.pi * f[keep] / FREQUENCY_SCALE
+        ww = w[keep] * h0
+        return cls(
+            s=s,
+            H=H[keep] / h0,
+            w=ww / ww.max(),
+            h0=h0,
+            m=m,
+            n=n,
+            omega_min=float(np.abs(s[0])),
+        )
+
+    def powers(self, k: int) -> np.ndarray:
+        """Columns s^k, s^(k-1), ..., 1 (N x (k+1))."""
+        return self.s[:, None] ** np.arange(k, -1, -1)
+
+    def to_transfer_function(self, b_hat, a_hat, name="", fit=None) -> TransferFunction:
+        """b_k = h0 omega_0^k b_hat_k (padded index k = 1..n), a_k = omega_0^k a_hat_k."""
+        n = self.n
+        bp = np.concatenate((np.zeros(n - b_hat.size), b_hat))
+        b = self.h0 * bp * FREQUENCY_SCALE ** np.arange(1, n + 1)
+        a = a_hat * FREQUENCY_SCALE ** np.arange(n + 1)
+        return TransferFunction(b[n - self.m - 1 :], a, name=name, fit=fit)
+
+
+def _lstsq(M: np.ndarray, rhs: np.ndarray) -> np.ndarray:
+    """Least squares with every column scaled to unit 2-norm (the conditioning of eq. 1 fits)."""
+    norms = np.linalg.norm(M, axis=0)
+    norms[norms == 0.0] = 1.0
+    x = np.linalg.lstsq(M / norms, rhs, rcond=None)[0]
+    return x / norms
+
+
+def _ri(z: np.ndarray) -> np.ndarray:
+    """Stack real and imaginary parts of complex rows (a complex equation is two real ones)."""
+    return np.concatenate((z.real, z.imag))
+
+
+def _is_stable(p: np.ndarray, omega_min: float) -> bool:
+    return bool(np.all(p.real < -_MARGIN * np.maximum(np.abs(p), omega_min)))
+
+
+def _reflect(p: np.ndarray) -> np.ndarray:
+    """Mirror right-half-plane poles into the left half-plane (p -> -conj(p))."""
+    return np.where(p.real > 0.0, -p.real + 1j * p.imag, p)
+
+
+def _stabilise(a_hat: np.ndarray) -> tuple[np.ndarray, bool]:
+    """Monic A with its right-half-plane roots reflected; whether anything changed."""
+    p = np.roots(a_hat)
+    if np.all(p.real <= 0.0):
+        return a_hat, False
+    return np.real(np.poly(_reflect(p))), True
+
+
+def _refuse(p: np.ndarray, pr: _Problem, name: str, method: str):
+    """Raise InputError naming the least stable (scaled) pole."""
+    q = p[np.argmax(p.real / np.maximum(np.abs(p), pr.omega_min))] * FREQUENCY_SCALE
+    raise validation.error(
+        f"{name or 'fit_receptance'}",
+        f"the {method} fit at orders ({pr.m}, {pr.n}) has a pole at "
+        f"{q.real:.6g}{q.imag:+.6g}j rad/s ({abs(q) / (2 * np.pi):.4g} Hz) that cannot be moved "
+        "into the left half-plane (reflection leaves a pole on the imaginary axis where it is); "
+        "the data look undamped or unstable there: add damping, change the band or the orders",
+    )
+
+
+def _numerator_fixed_a(pr: _Problem, a_hat: np.ndarray) -> np.ndarray:
+    """The weighted least-squares numerator for a fixed denominator (linear in b_hat)."""
+    A = np.polyval(a_hat, pr.s)
+    M = (pr.w / A)[:, None] * pr.powers(pr.m)
+    return _lstsq(_ri(M), _ri(pr.w * pr.H))
+
+
+def _cost(pr: _Problem, b_hat, a_hat) -> float:
+    r = pr.w * (np.polyval(b_hat, pr.s) / np.polyval(a_hat, pr.s) - pr.H)
+    return float(np.vdot(r, r).real)
+
+
+def _sk_step(pr: _Problem, a_prev: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """One linearised step: min || w/|A_prev| (B - H A) || with A monic (Levi when A_prev = 1)."""
+    m, n = pr.m, pr.n
+    # floor |A_prev| so that a root on a sample point cannot produce an infinite row weight
+    g = pr.w / np.maximum(np.abs(np.polyval(a_prev, pr.s)), _TINY)
+    Sb = pr.powers(m)
+    Sa = pr.powers(n)
+    M = np.hstack((Sb, -pr.H[:, None] * Sa[:, 1:])) * g[:, None]
+    rhs = g * pr.H * Sa[:, 0]
+    x = _lstsq(_ri(M), _ri(rhs))
+    return x[: m + 1], np.concatenate(([1.0], x[m + 1 :]))
+
+
+def _invfreqs(pr: _Problem, max_iterations: int | None) -> tuple[np.ndarray, np.ndarray, int]:
+    iterations = 0
+    b_hat, a_hat = _sk_step(pr, np.ones(1))  # Levi
+    a_hat, changed = _stabilise(a_hat)
+    if changed:
+        b_hat = _numerator_fixed_a(pr, a_hat)
+    p_prev = np.sort_complex(np.roots(a_hat))
+    best = (_cost(pr, b_hat, a_hat), b_hat, a_hat)
+    for _ in range(_SK_ITERATIONS):
+        b_new, a_new = _sk_step(pr, a_hat)
+        if not (np.all(np.isfinite(b_new)) and np.all(np.isfinite(a_new))):
+            break
+        a_new, changed = _stabilise(a_new)
+        if changed:
+            b_new = _numerator_fixed_a(pr, a_new)
+        iterations += 1
+        p = np.sort_complex(np.roots(a_new))
+        b_hat, a_hat = b_new, a_new
+        cost = _cost(pr, b_hat, a_hat)
+        if cost < best[0]:
+            best = (cost, b_hat, a_hat)
+        if np.max(np.abs(p - p_prev) / np.maximum(np.abs(p), pr.omega_min)) < _SK_POLE_RTOL:
+            break  # SK is only the start of the Gauss-Newton descent: no need to go further
+        p_prev = p
+    # SK minimises an equation error and need not settle; start from its best iterate by output
+    # error, and polish with Levenberg-Marquardt on r = w (B/A - H), rejecting steps that leave
+    # the left half-plane.
+    _, b_hat, a_hat = best
+    b_hat, a_hat, k = _gauss_newton(pr, b_hat, a_hat, max_iterations)
+    return b_hat, a_hat, iterations + k
+
+
+def _gauss_newton(pr: _Problem, b_hat, a_hat, max_iterations):
+    m, n = pr.m, pr.n
+    limit = _GN_ITERATIONS if max_iterations is None else max_iterations
+    Sb = pr.powers(m)
+    Sa = pr.powers(n)[:, 1:]
+    cost = _cost(pr, b_hat, a_hat)
+    p = np.roots(a_hat)
+    if not _is_stable(p, pr.omega_min):
+        return b_hat, a_hat, 0
+    # Where the data favour a right-half-plane pole, the output-error descent drives a reflected
+    # pole towards the imaginary axis (typically a real pole to s ~ 0: an integrator with a
+    # time constant of hours).  Keep every pole's real part below -_GN_FLOOR omega_min, or below
+    # the SK start's if that is closer to the axis already (a genuinely light mode).
+    bound = max(float(np.max(p.real)), -_GN_FLOOR * pr.omega_min)
+    lam = 1e-3
+    k = 0
+    while k < limit:
+        k += 1
+        A = np.polyval(a_hat, pr.s)
+        B = np.polyval(b_hat, pr.s)
+        r = pr.w * (B / A - pr.H)
+        J = np.hstack(((pr.w / A)[:, None] * Sb, (-pr.w * B / A**2)[:, None] * Sa))
+        Jr = _ri(J)
+        norms = np.linalg.norm(Jr, axis=0)
+        norms[norms == 0.0] = 1.0
+        Js = Jr / norms
+        # One SVD per step; each damping trial is then min |Js dx + r|^2 + lam |dx|^2 for free.
+        U, sig, Vt = np.linalg.svd(Js, full_matrices=False)
+        g = U.T @ -_ri(r)
+        improved = False
+        for _ in range(12):
+            dx = (Vt.T @ (sig * g / (sig**2 + lam))) / norms
+            b_try = b_hat + dx[: m + 1]
+            a_try = np.concatenate(([1.0], a_hat[1:] + dx[m + 1 :]))
+            c_try = _cost(pr, b_try, a_try)
+            p_try = np.roots(a_try)
+            if c_try < cost and np.max(p_try.real) <= bound and _is_stable(p_try, pr.omega_min):
+                improved = True
+                break
+            lam *= 4.0
+        if not improved:
+            break
+        rel = (cost - c_try) / max(cost, np.finfo(float).tiny)
+        b_hat, a_hat, cost = b_try, a_try, c_try
+        lam = max(lam / 3.0, 1e-12)
+        if rel < _COST_RTOL or cost == 0.0:
+            break
+    return b_hat, a_hat, k
+
+
+def _split_poles(p: np.ndarray, omega_min: float) -> tuple[np.ndarray, np.ndarray]:
+    """Real poles and the upper members of complex-conjugate pairs of a real polynomial's roots."""
+    tol = 1e-10 * np.maximum(np.abs(p), omega_min)
+    real = np.sort(p[np.abs(p.imag) <= tol].real)
+    upper = p[p.imag > tol]
+    return real, upper[np.argsort(upper.imag)]
+
+
+def _vf_basis(s, real, upper):
+    """Real-form partial-fraction basis: 1/(s-a) for a real pole; for a pair a, conj(a):
+    1/(s-a) + 1/(s-conj a) and j/(s-a) - j/(s-conj a)."""
+    cols = [1.0 / (s - q) for q in real]
+    for q in upper:
+        u, v = 1.0 / (s - q), 1.0 / (s - np.conj(q))
+        cols += [u + v, 1j * (u - v)]
+    return np.stack(cols, axis=1) if cols else np.zeros((s.size, 0), complex)
+
+
+def _vf_relocate(pr: _Problem, real, upper):
+    """One relaxed pole relocation (Gustavsen 2006): zeros of sigma(s) become the new poles.
+
+    Unknowns: the residues c of (sigma H)(s), and c~, d~ of sigma(s) = sum c~_i phi_i(s) + d~,
+    from w (sigma H - sigma H_data) = 0 plus the relaxation Re sum_k sigma(s_k) = N.  The c are
+    eliminated by QR first (as in vectfit3): near-coincident poles make their partial-fraction
+    columns nearly collinear (cond ~ 1e14 here), and eliminating them exactly keeps that
+    ill-conditioning out of the sigma problem, which alone decides the new poles.
+    """
+    s, H, w = pr.s, pr.H, pr.w
+    N, n = s.size, real.size + 2 * upper.size
+    Phi = _vf_basis(s, real, upper)
+    full = _ri(np.hstack((w[:, None] * Phi, -(w * H)[:, None] * Phi, -(w * H)[:, None])))
+    norms = np.linalg.norm(full, axis=0)
+    norms[norms == 0.0] = 1.0
+    R = np.asarray(np.linalg.qr(full / norms, mode="r"))
+    R22 = R[n : 2 * n + 1, n:]  # the sigma block after eliminating c (rhs 0)
+    scale = np.linalg.norm(w * H) / N  # relaxation row weighted like the data rows
+    relax = scale * np.concatenate((np.sum(Phi, axis=0).real, [N])) / norms[n:]
+    rhs = np.zeros(R22.shape[0] + 1)
+    rhs[-1] = scale * N
+    x = _lstsq(np.vstack((R22, relax)), rhs) / norms[n:]
+    c_t, d_t = x[:n], x[n]
+    if abs(d_t) < 1e-8:  # the relaxed problem gave a near-zero d~: fix it, as Gustavsen advises
+        d_t = 1e-8 * (1.0 if d_t >= 0 else -1.0)
+        c_t = _lstsq(R22[:, :n], -R22[:, n] * (d_t * norms[2 * n])) / norms[n : 2 * n]
+    # zeros of sigma = eig(Lambda - b c~^T / d~), real form
+    Lam = np.zeros((n, n))
+    bvec = np.zeros(n)
+    i = 0
+    for q in real:
+        Lam[i, i], bvec[i] = q, 1.0
+        i += 1
+    for q in upper:
+        Lam[i : i + 2, i : i + 2] = [[q.real, q.imag], [-q.imag, q.real]]
+        bvec[i] = 2.0
+        i += 2
+    z = np.linalg.eigvals(Lam - np.outer(bvec, c_t) / d_t)
+    return _split_poles(_reflect(z), pr.omega_min)
+
+
+def _initial_poles(pr: _Problem):
+    """Lightly damped pairs log-spaced over the band (and one real pole if n is odd)."""
+    wmin, wmax = pr.omega_min, float(np.abs(pr.s[-1]))
+    k = pr.n // 2
+    if k == 1:
+        beta = np.array([np.sqrt(wmin * wmax)])
+    else:
+        beta = np.geomspace(wmin, wmax, k)
+    upper = -beta / 100.0 + 1j * beta
+    real = np.array([-np.sqrt(wmin * wmax)]) if pr.n % 2 else np.zeros(0)
+    return real, upper
+
+
+def _vector_fitting(pr: _Problem, max_iterations):
+    limit = _VF_ITERATIONS if max_iterations is None else max_iterations
+    real, upper = _initial_poles(pr)
+    k = 0
+    while k < limit:
+        k += 1
+        real_new, upper_new = _vf_relocate(pr, real, upper)
+        if real_new.size + 2 * upper_new.size != pr.n:  # numerical pair split; keep previous
+            break
+        old = np.concatenate((real, upper))
+        new = np.concatenate((real_new, upper_new))
+        real, upper = real_new, upper_new
+        if old.size == new.size and np.all(
+            np.abs(new - old) <= _VF_POLE_RTOL * np.maximum(np.abs(new), pr.omega_min)
+        ):
+            break
+    p = np.concatenate((real, upper, np.conj(upper)))
+    a_hat = np.real(np.poly(p))
+    b_hat = _numerator_fixed_a(pr, a_hat)
+    b_hat, a_hat = _tame_spare_poles(pr, p, b_hat, a_hat)
+    return b_hat, a_hat, k
+
+
+def _tame_spare_poles(pr: _Problem, p, b_hat, a_hat):
+    """Move poles far above the band to the band edge if the fit does not get worse.
+
+    When the order exceeds what the data support, VF's spare poles are undetermined and can land
+    at 1e11 Hz and beyond, where they do nothing in band but make the time-domain model
+    impossibly stiff.  Replace every pole with |p| > _FAR omega_max by distinct real poles at
+    -omega_max (1, 1.25, ...), refit the numerator, and keep the result unless the weighted cost
+    rises by more than 0.1 % (or above rounding level, 1e-24 of the data's norm squared).
+    """
+    wmax = float(np.abs(pr.s[-1]))
+    far = np.abs(p) > _FAR * wmax
+    if not np.any(far):
+        return b_hat, a_hat
+    moved = np.concatenate((p[~far], -wmax * (1.0 + 0.25 * np.arange(np.count_nonzero(far)))))
+    a_try = np.real(np.poly(moved))
+    b_try = _numerator_fixed_a(pr, a_try)
+    data = np.vdot(pr.w * pr.H, pr.w * pr.H).real
+    if _cost(pr, b_try, a_try) <= 1.001 * _cost(pr, b_hat, a_hat) + 1e-24 * data:
+        return b_try, a_try
+    return b_hat, a_hat
+
+
+def fit_receptance(
+    f,
+    H,
+    num_order: int,
+    den_order: int,
+    *,
+    weights=None,
+    method: str = "invfreqs",
+    name: str = "",
+    max_iterations: int | None = None,
+) -> TransferFunction:
+    """Fit a receptance with a stable rational transfer function H(s) = B(s) / A(s), eq. (1).
+
+    Parameters
+    ----------
+    f : array_like, shape (N,)
+        Frequencies, Hz, positive and strictly increasing.
+    H : array_like of complex, shape (N,)
+        The receptance alpha(f) at ``f`` (e.g. m/N), non-zero and finite.
+    num_order : int
+        m, the numerator order, ``0 <= m < n``.
+    den_order : int
+        n, the denominator order, ``n >= 1``.
+    weights : array_like, shape (N,), optional
+        Non-negative weights w on the output error; the fit minimises
+        sum_k |w_k (H_fit(f_k) - H_k)|^2.  Default 1/|H| (relative error, i.e. roughly the error
+        in dB and in phase).  A zero weight drops the point.
+    method : {"invfreqs", "vector-fitting"}
+        ``"invfreqs"``: Levi's linearised least squares, Sanathanan-Koerner iterations, then damped
+        Gauss-Newton on the output error.  ``"vector-fitting"``: relaxed vector fitting with pole
+        flipping, then the numerator for the fixed poles.
+    name : str, optional
+        Label of the returned transfer function (used in messages).
+    max_iterations : int, optional
+        Cap on the Gauss-Newton steps (``"invfreqs"``) or pole relocations (``"vector-fitting"``);
+        default 50 and 30.
+
+    Returns
+    -------
+    TransferFunction
+        b (m + 1 coefficients, highest power first) and monic a (n + 1), full double precision,
+        every pole in the left half-plane; ``.fit`` is a :class:`FitQuality` over the data.
+
+    Raises
+    ------
+    InputError
+        Bad input, naming the parameter: NaN/inf or non-positive or non-increasing ``f``;
+        NaN/inf or zero ``H``; bad ``weights``; fewer (non-zero-weight) points than the
+        m + n + 1 unknown coefficients; ``den_order < 1``, ``num_order < 0`` or
+        ``num_order >= den_order``; an unknown ``method``.  Also raised, naming the pole, when
+        the fit cannot be made stable (a pole on the imaginary axis).
+
+    Notes
+    -----
+    The fit works on s / omega_0 with omega_0 = :data:`~wheelrail.track.FREQUENCY_SCALE` and on
+    H / median|H|, with unit-norm least-squares columns, and converts back:
+    a_k = omega_0^k a_k_hat, b_k = median|H| omega_0^k b_k_hat (eq. 1, b padded to n terms as in
+    eq. 3).  Poles that land in the right half-plane are reflected, p -> -conj(p), and the
+    numerator refitted (``"invfreqs"``) or flipped inside the iteration (``"vector-fitting"``).
+    See ``docs/fitting.md``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from wheelrail import TrackModel
+    >>> from wheelrail.track.fitting import fit_receptance
+    >>> f = np.geomspace(50.0, 5000.0, 300)
+    >>> Hv = TrackModel.paper().vertical.freqresp(f)
+    >>> tf = fit_receptance(f, Hv, 3, 4)
+    >>> tf.fit.max_db < 1e-3
+    True
+    """
+    f, H, m, n, w = _validate(f, H, num_order, den_order, weights, method)
+    if max_iterations is not None:
+        max_iterations = _order(max_iterations, "max_iterations", 0)
+    pr = _Problem.build(f, H, m, n, w)
+    if method == "invfreqs":
+        b_hat, a_hat, iterations = _invfreqs(pr, max_iterations)
+    else:
+        b_hat, a_hat, iterations = _vector_fitting(pr, max_iterations)
+    p = np.roots(a_hat)
+    if not _is_stable(p, pr.omega_min):
+        _refuse(p, pr, name, method)
+    tf = pr.to_transfer_function(b_hat, a_hat, name=name)
+    used = w > 0.0  # quality over the fitted points: zero-weight points were not fitted
+    quality = FitQuality.measure(tf, f[used], H[used], method=method, iterations=iterations)
+    # (no second pole check: _is_stable above, with its margin, is stricter than the track's
+    # check_stable, which runs once when the TransferFunction becomes part of a TrackModel)
+    return TransferFunction(tf.b, tf.a, name=name, fit=quality)
+
+
+def fit_track(
+    f,
+    alpha_v,
+    alpha_ll,
+    alpha_lt,
+    alpha_tt,
+    *,
+    orders=PAPER_ORDERS,
+    method: str = "invfreqs",
+    weights=None,
+    realisation: str = "modal",
+) -> TrackModel:
+    """Fit the four track receptances at the contact point and return a :class:`TrackModel`.
+
+    Section 3: H_v, H_ll, H_lt (= H_tl by reciprocity) and H_tt, each an eq. (1) transfer function,
+    realised in the time domain by eq. (3)-(4) (or the modal form) for ``simulate()``.
+
+    Parameters
+    ----------
+    f : array_like, shape (N,)
+        Frequencies, Hz, positive and strictly increasing (shared by the four receptances).
+    alpha_v, alpha_ll, alpha_lt, alpha_tt : array_like of complex, shape (N,)
+        Vertical (m/N), lateral (m/N), lateral/torsional cross (rad/N) and torsional
+        (rad/(N m)) receptances of the rail head centre.
+    orders : sequence of four (m, n) pairs
+        Orders for (H_v, H_ll, H_lt, H_tt); default the paper's ((3, 4), (7, 8), (9, 10), (13, 14)).
+    method : {"invfreqs", "vector-fitting"}
+        As in :func:`fit_receptance`.
+    weights : array_like, shape (N,), optional
+        Weights shared by the four fits; default 1/|alpha| for each.
+    realisation : {"companion", "modal"}
+        Passed to :class:`TrackModel`.
+
+    Returns
+    -------
+    TrackModel
+        Each transfer function carries its :class:`FitQuality` in ``.fit``.
+
+    Raises
+    ------
+    InputError
+        As :func:`fit_receptance`, naming the argument of this function: the receptance (e.g.
+        ``alpha_lt: contains NaN or inf at index 4``), ``orders[i]``, ``f`` or ``weights``; or, for
+        a fit that cannot be made stable, the transfer function (e.g. ``torsional``) and the pole.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from wheelrail import TrackModel
+    >>> f = np.geomspace(50.0, 5000.0, 300)
+    >>> track = fit_track(f, *TrackModel.paper().freqresp(f))   # the paper's orders
+    >>> [tf.order for tf in track.transfer_functions()]
+    [4, 8, 10, 14]
+    >>> bool(max(tf.fit.max_db for tf in track.transfer_functions()) < 0.01)
+    True
+    """
+    try:
+        pairs = [tuple(o) for o in orders]
+    except TypeError:
+        raise validation.error("orders", f"expected four (m, n) pairs, got {orders!r}") from None
+    if len(pairs) != 4 or any(len(p) != 2 for p in pairs):
+        raise validation.error("orders", f"expected four (m, n) pairs, got {orders!r}")
+    data = (
+        ("alpha_v", alpha_v),
+        ("alpha_ll", alpha_ll),
+        ("alpha_lt", alpha_lt),
+        ("alpha_tt", alpha_tt),
+    )
+    fitted = []
+    for i, (track_name, (label, H), (m, n)) in enumerate(zip(_TRACK_NAMES, data, pairs)):
+        try:
+            tf = fit_receptance(f, H, m, n, weights=weights, method=method, name=track_name)
+        except InputError as err:
+            # name the argument of fit_track, not of fit_receptance
+            if err.parameter == "H":
+                raise validation.error(label, f"{err.reason} ({track_name} receptance)") from None
+            if err.parameter in ("num_order", "den_order"):
+                raise validation.error(f"orders[{i}]", f"{err} (the {track_name} model)") from None
+            raise
+        fitted.append(tf)
+    v, ll, lt, tt = fitted
+    return TrackModel(v, ll, lt, tt, realisation=realisation)
+
+
+def fit_track_csv(
+    path,
+    *,
+    orders=PAPER_ORDERS,
+    method: str = "invfreqs",
+    weights=None,
+    realisation: str = "modal",
+) -> TrackModel:
+    """Fit a track model to receptances in a CSV file (e.g. measured on a real track).
+
+    The file holds a header line naming the columns, then one row per frequency::
+
+        frequency_Hz,vertical_re,vertical_im,lateral_re,lateral_im,cross_re,cross_im,torsional_re,torsional_im
+
+    frequency in Hz, strictly increasing; alpha_v and alpha_ll in m/N, alpha_lt = alpha_tl in
+    rad/N, alpha_tt in rad/(N m), as real and imaginary parts.  Columns may come in any order
+    (matched by name, case-insensitive; extra columns are ignored); lines starting with ``#``
+    are comments.  :meth:`TrackModel.to_csv` and :func:`write_receptance_csv` write this layout
+    (:mod:`wheelrail.track.receptance_csv`).
+
+    Parameters
+    ----------
+    path : str or path-like
+        The CSV file.
+    orders : sequence of four (m, n) pairs
+        Orders for (H_v, H_ll, H_lt, H_tt); default the paper's, Table 2.
+    method : {"invfreqs", "vector-fitting"}
+        See :func:`fit_receptance`.
+    weights : array_like, optional
+        Weights per frequency row shared by the four fits; default 1/|alpha| for each.
+    realisation : {"companion", "modal"}
+        The time-domain realisation, as for :class:`TrackModel`.
+
+    Returns
+    -------
+    TrackModel
+        Each transfer function carries its fit quality in ``.fit``.
+
+    Raises
+    ------
+    InputError
+        An unreadable file (``path: ...``), a missing column, a non-number (named with its
+        line), or any error of :func:`fit_track`.
+
+    Examples
+    --------
+    >>> import os, tempfile
+    >>> import numpy as np
+    >>> from wheelrail import TrackModel
+    >>> from wheelrail.track.fitting import fit_track_csv
+    >>> f = np.geomspace(50.0, 5000.0, 200)
+    >>> path = os.path.join(tempfile.mkdtemp(), "track.csv")
+    >>> TrackModel.paper().to_csv(path, f)
+    >>> track = fit_track_csv(path)
+    >>> bool(track.vertical.fit.max_db < 0.01)
+    True
+    """
+    f, *alphas = read_receptance_csv(path)
+    return fit_track(
+        f, *alphas, orders=orders, method=method, weights=weights, realisation=realisation
+    )

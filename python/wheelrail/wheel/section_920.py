@@ -1,0 +1,125 @@
+"""The representative 920 mm wheel's cross-section and its FE modes (the data behind
+:func:`wheelrail.wheel_920`, which ships them computed); needs scikit-fem (the ``fe`` extra) to
+recompute them."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from .fe import WheelFE, analyse
+from .modes import WheelModes
+
+__all__ = ["WHEEL_920", "wheel_920_modes", "WheelSection"]
+
+
+@dataclass(frozen=True)
+class WheelSection:
+    """A wheel's cross-section and the settings to compute its modes (SI units).
+
+    Attributes
+    ----------
+    outline : tuple of (float, float)
+        The (r, z) polygon, m, counter-clockwise (see :func:`modes`).
+    contact : (float, float)
+        The rolling-circle point on the tread, m.
+    clamped_radius : float
+        The bore radius: the hub is clamped there (a rigid axle), m.
+    mesh_size : float
+        The triangles' edge length used for the shipped modes, m.
+    description : str
+        What the section is and where its dimensions come from.
+    """
+
+    outline: tuple
+    contact: tuple
+    clamped_radius: float
+    mesh_size: float
+    description: str
+
+
+def _web(r: float, face: int) -> float:
+    """z of WHEEL_920's straight web faces (face -1 back, +1 front) at radius r: centre plane
+    z = 85 mm, thickness 32 mm at the hub (r = 145 mm) tapering linearly to 22 mm at the rim
+    (r = 390 mm)."""
+    t = 0.032 - 0.010 * (r - 0.145) / (0.390 - 0.145)
+    return 0.085 + face * 0.5 * t
+
+
+def _tread(z: float) -> float:
+    """Radius of WHEEL_920's 1:40 conical tread at z: 0.46 m at the rolling circle, 70 mm from
+    the back face, falling towards the field side."""
+    return 0.46 - (z - 0.070) / 40.0
+
+
+#: A representative 920 mm (new) solid wheel with a straight web, not a product's drawing.
+WHEEL_920 = WheelSection(
+    outline=(
+        (0.0975, 0.000),  # bore (diameter 195 mm), back face
+        (0.1450, 0.000),  # hub back face (hub diameter 290 mm)
+        (0.1450, _web(0.145, -1) - 0.015),  # 15 mm chamfer into the web
+        (0.1600, _web(0.160, -1)),
+        (0.3750, _web(0.375, -1)),
+        (0.3900, _web(0.390, -1) - 0.015),  # 15 mm chamfer into the rim
+        (0.3900, 0.000),  # rim inner radius 390 mm, back face
+        (0.4750, 0.000),  # flange back face
+        (0.4840, 0.004),
+        (0.4880, 0.011),  # flange tip, 28 mm above the rolling circle
+        (0.4860, 0.018),
+        (0.4780, 0.027),
+        (0.4680, 0.034),
+        (_tread(0.040), 0.040),  # flange root
+        (0.4600, 0.070),  # rolling circle (the contact)
+        (_tread(0.130), 0.130),
+        (_tread(0.130) - 0.005, 0.135),  # 5 mm chamfer, field-side face (rim width 135 mm)
+        (0.3900, 0.135),
+        (0.3900, _web(0.390, 1) + 0.015),
+        (0.3750, _web(0.375, 1)),
+        (0.1600, _web(0.160, 1)),
+        (0.1450, _web(0.145, 1) + 0.015),
+        (0.1450, 0.180),  # hub front face (hub length 180 mm)
+        (0.0975, 0.180),
+    ),
+    contact=(0.46, 0.070),
+    clamped_radius=0.0975,
+    mesh_size=0.006,
+    description=(
+        "A representative 920 mm solid railway wheel with a straight web (not a product's "
+        "drawing): rim 135 mm wide and 70 mm deep under the rolling circle, 1:40 tread, flange "
+        "28 mm high, the rolling circle 70 mm from the back face; web 32 mm thick at the hub "
+        "tapering to 22 mm at the rim, its centre plane 17.5 mm towards the field side of the "
+        "rim's; hub 290 mm in diameter and 180 mm long on a 195 mm bore, clamped there. "
+        "Proportions typical of UIC / EN 13262 wheels as described in the open literature "
+        "(docs/wheel.md)."
+    ),
+)
+
+
+def wheel_920_modes(harmonics=range(0, 11)) -> WheelModes:
+    """The modes of :data:`WHEEL_920` up to 6 kHz, as shipped in ``wheelrail.wheel_920()``.
+
+    Steel (E = 210 GPa, nu = 0.3, rho = 7850 kg/m^3), clamped at the bore, read at the rolling
+    circle with the model's vertical radial (contact angle 0, the paper's axes), damping
+    :data:`DEFAULT_DAMPING`, mesh ``WHEEL_920.mesh_size``.
+
+    Examples
+    --------
+    >>> from wheelrail import wheel_920; from wheelrail.wheel import section_920
+    >>> two = section_920.wheel_920_modes(harmonics=[2])      # the n = 2 modes, ~1 s
+    >>> shipped = wheel_920()
+    >>> bool(abs(two.frequencies[0] / shipped.frequencies[shipped.nodal_diameters == 2][0] - 1)
+    ...      < 1e-9)
+    True
+    """
+    return _wheel_920(harmonics).modes
+
+
+def _wheel_920(harmonics=range(0, 11)) -> WheelFE:
+    w = WHEEL_920
+    return analyse(
+        w.outline,
+        contact=w.contact,
+        harmonics=harmonics,
+        fmax=6000.0,
+        mesh_size=w.mesh_size,
+        clamped_radius=w.clamped_radius,
+    )

@@ -24,7 +24,7 @@ series (``keep=`` keeps chosen ones).
 from __future__ import annotations
 
 import math
-from concurrent.futures import FIRST_COMPLETED, ThreadPoolExecutor, wait
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 
 import numpy as np
@@ -32,7 +32,7 @@ import numpy as np
 from .. import _bands, _core
 from .. import _validation as validation
 from .._core import SimulationError
-from .._parallel import _Progress, available_cores
+from .._parallel import available_cores, gather, progress_bar
 from ..analysis import spectra
 from ..excitation.roughness import CORRUGATED_140, RoughnessSpectrum
 from ..excitation.synthesis import line_amplitudes, period_samples, random_phases
@@ -82,8 +82,7 @@ class _Job:
     keep: tuple
     kernel: dict
     window: str | None = "hann"
-    # : On a :class:`~wheelrail.track.discrete.DiscreteTrack`: ``{"modes": kernel_modes(...),
-    # "start":
+    #: On a :class:`~wheelrail.DiscreteTrack`: ``{"modes": kernel_modes(...), "start":
     #: s_0, "path_speed": V}``, the moving kernel's inputs, laid out once by the caller (the
     #: eigen-solve never runs in a task); None on the continuous track.
     moving: dict | None = None
@@ -237,7 +236,7 @@ def ensemble(
     window="hann",
     position=0.0,
     moving=True,
-) -> EnsembleResult:
+) -> EnsembleResult:  # reason for > 150 lines: the docstring (107) documents every option
     """Run ``n`` random roughness realisations and return their statistics (Monte Carlo).
 
     Realisation ``i`` is :func:`wheelrail.simulate` under the roughness
@@ -318,11 +317,10 @@ def ensemble(
     Band levels are those of ``wheelrail.third_octave(x[band_start:], dt, window=...)`` (the
     default band range for that length: from the lowest band at least one FFT line wide up to
     the highest band below Nyquist), to within 1e-6 dB: the analysed record is the last
-    ``N = wheelrail.analysis.spectra.fft_length(m)`` of the ``m`` samples after ``settle`` (N = 2^a
-    3^b
-    5^c, a fast FFT; 50,000 of the paper case's 50,001), ``result.band_start = samples - N``.
-    The statistics use all ``m`` samples. Equations: section 5 for the
-    excitation, (5)-(13) for the model.
+    ``N = wheelrail.analysis.spectra.fft_length(m)`` of the ``m`` samples after ``settle``
+    (N = 2^a 3^b 5^c, a fast FFT; 50,000 of the paper case's 50,001),
+    ``result.band_start = samples - N``. The statistics use all ``m`` samples. Equations:
+    section 5 for the excitation, (5)-(13) for the model.
 
     On a discrete track a chunk runs its realisations on ``workers`` threads in Python, each
     one the moving kernel (which releases the GIL) keeping the four band outputs, whose band
@@ -360,88 +358,59 @@ def ensemble(
     dt = validation.positive("dt", dt)
     duration = validation.positive("duration", duration)
     settle = validation.non_negative("settle", settle)
-    try:
-        names = tuple(keep) if not isinstance(keep, str) else None
-    except TypeError:
-        names = None
-    if names is None or not all(isinstance(k, str) for k in names):
-        raise validation.error(
-            "keep", f"expected a sequence of series names such as ('vertical_force',), got {keep!r}"
-        )
-    keep = tuple(dict.fromkeys(names))
-    unknown = [k for k in keep if k not in KEEPABLE]
-    if unknown:
-        raise validation.error(
-            "keep", f"unknown series, expected some of {KEEPABLE}, got {unknown}"
-        )
-    if executor is not None and not callable(getattr(executor, "submit", None)):
-        raise validation.error(
-            "executor", f"expected a concurrent.futures.Executor, got {type(executor).__name__}"
-        )
-    if workers is None:
-        workers = 1 if executor is not None else available_cores()
-    workers = _count("workers", workers)
-    lanes = _BATCH * workers
-    chunk = (
-        min(max(lanes, _MAX_CHUNK // lanes * lanes), math.ceil(n / _CHUNKS / lanes) * lanes)
-        if chunk is None
-        else _count("chunk", chunk)
-    )
-    progress = validation.boolean("progress", progress)
+    keep = _keep(keep)
+    workers, chunk = _workers_and_chunk(n, executor, workers, chunk)
+    bar = progress_bar(progress, n, desc="ensemble", unit="realisations")
     if window is not None:
         window = validation.one_of("window", window, ("hann", "rectangular"))
         window = None if window == "rectangular" else window
 
+    job, bands = _layout(
+        seed, spectrum, dt, duration, settle, keep, window, kernel, (track, wheel, contact),
+        discrete, position, moving,
+    )  # fmt: skip
+    amplitudes, period, samples = job.amplitudes, job.period, job.samples
+    out = _Outcome(n, seed, bands.size, samples, keep, bar)
+    chunks = [(job, s, min(s + chunk, n), workers) for s in range(0, n, chunk)]
+    gather(executor, _run_chunk, chunks, lambda result: out.merge(*result))
+    return EnsembleResult(
+        n=n,
+        seed=seed,
+        **out.results(),
+        band_centres=np.asarray(spectra.nominal_centre(bands), dtype=float),
+        dt=dt,
+        duration=duration,
+        settle=settle,
+        speed=kernel["speed"],
+        load=kernel["load"],
+        offset=kernel["offset"],
+        lateral=kernel["lateral"],
+        spectrum=spectrum,
+        track=track if discrete is None else discrete,
+        wheel=wheel,
+        contact=contact,
+        window=window,
+        _amplitudes=amplitudes,
+        _period=period,
+        _samples=samples,
+        position=None if discrete is None else float(position),
+        moving=moving,
+    )
+
+
+def _layout(
+    seed, spectrum, dt, duration, settle, keep, window, kernel, groups, discrete, position, moving
+) -> tuple[_Job, np.ndarray]:
+    """The job every chunk runs and the analysed band numbers, checked by the kernel once with
+    an empty batch (model, dt against the stability limit, band edges), so that a bad input
+    raises before any realisation runs."""
     period, amplitudes = _line_layout(spectrum, dt, kernel["speed"])
     samples = int(round(duration / dt)) + 1
     first = settle_index(settle, dt)
-    length = samples - first
-    if length < 2:
-        raise validation.error(
-            "settle",
-            f"the statistics window from settle to duration={duration!r} s holds "
-            f"{max(length, 0)} samples at dt={dt!r} s (use a smaller settle or a longer "
-            f"duration), got {settle!r} s",
-        )
-    try:
-        n_lo, n_hi = spectra._band_range(spectra.fft_length(length), dt)
-    except validation.InputError as exc:
-        raise validation.error(
-            "duration",
-            f"the statistics window (duration - settle = {length * dt:.6g} s) is too short to "
-            f"resolve any one-third-octave band ({exc}), got {duration!r} s",
-        ) from None
-    bands = np.arange(n_lo, n_hi + 1)
+    bands = _analysed_bands(samples, first, dt, settle, duration)
     moving_inputs = None
     if discrete is not None:
-        # The contact's path (position, end zones) first, then the eigen-solve (cached on the
-        # track), once, here: the tasks receive the laid-out modes.
-        limit = _stability_limit(
-            track,
-            wheel,
-            contact,
-            kernel["load"],
-            kernel["offset"],
-            kernel["speed"],
-            kernel["lateral"],
-        )
-        s0, path_speed, modes, check = _moving_run(
-            discrete, dt, kernel, limit, position, moving, samples
-        )
-        moving_inputs = {"modes": modes, "start": s0, "path_speed": path_speed}
-        if check:  # dt against every rail mode and the contact: the kernel names the limit
-            _core.simulate_moving(
-                np.zeros(2),
-                dt,
-                model=kernel,
-                modes=modes,
-                start=s0,
-                path_speed=path_speed,
-                check_step=True,
-                outputs=["vertical_force"],
-                every=1,
-                settle=0,
-            )
+        moving_inputs = _moving_inputs(discrete, dt, kernel, groups, position, moving, samples)
     job = _Job(
         seed=seed,
         amplitudes=amplitudes,
@@ -449,7 +418,7 @@ def ensemble(
         samples=samples,
         dt=dt,
         settle=first,
-        band_edges=tuple(float(e) for e in _bands.edge(np.arange(n_lo, n_hi + 2))),
+        band_edges=tuple(float(e) for e in _bands.edge(np.arange(bands[0], bands[-1] + 2))),
         keep=keep,
         kernel=kernel,
         window=window,
@@ -471,76 +440,144 @@ def ensemble(
         model=kernel,
         window=window,
     )
+    return job, bands
 
-    stats = {name: np.full(n, np.nan) for name in STATISTICS[:-1]}
-    events = np.full(n, -1, dtype=np.int64)
-    levels = {name: np.full((n, bands.size), np.nan) for name in BAND_OUTPUTS}
-    kept = {name: np.full((n, samples), np.nan) for name in keep}
-    failed = []
-    bar = _Progress(n, bool(progress))
-    done = 0
 
-    def merge(start, out):
-        nonlocal done
+def _workers_and_chunk(n: int, executor, workers, chunk) -> tuple[int, int]:
+    """Threads per chunk and realisations per chunk: by default every core in-process (one per
+    task with an executor), and ``ceil(n / 20)`` rounded up to whole batches of eight per
+    thread, at most 256 (or one batch per thread)."""
+    if executor is not None and not callable(getattr(executor, "submit", None)):
+        raise validation.error(
+            "executor", f"expected a concurrent.futures.Executor, got {type(executor).__name__}"
+        )
+    if workers is None:
+        workers = 1 if executor is not None else available_cores()
+    workers = _count("workers", workers)
+    lanes = _BATCH * workers
+    chunk = (
+        min(max(lanes, _MAX_CHUNK // lanes * lanes), math.ceil(n / _CHUNKS / lanes) * lanes)
+        if chunk is None
+        else _count("chunk", chunk)
+    )
+    return workers, chunk
+
+
+def _keep(keep) -> tuple:
+    """``keep=``: a sequence of series names (duplicates dropped), each one of KEEPABLE."""
+    try:
+        names = tuple(keep) if not isinstance(keep, str) else None
+    except TypeError:
+        names = None
+    if names is None or not all(isinstance(k, str) for k in names):
+        raise validation.error(
+            "keep", f"expected a sequence of series names such as ('vertical_force',), got {keep!r}"
+        )
+    keep = tuple(dict.fromkeys(names))
+    unknown = [k for k in keep if k not in KEEPABLE]
+    if unknown:
+        raise validation.error(
+            "keep", f"unknown series, expected some of {KEEPABLE}, got {unknown}"
+        )
+    return keep
+
+
+def _analysed_bands(samples: int, first: int, dt: float, settle: float, duration: float):
+    """The band numbers analysed: third_octave's default range for the last fft_length samples
+    of the statistics window (from ``first`` on)."""
+    length = samples - first
+    if length < 2:
+        raise validation.error(
+            "settle",
+            f"the statistics window from settle to duration={duration!r} s holds "
+            f"{max(length, 0)} samples at dt={dt!r} s (use a smaller settle or a longer "
+            f"duration), got {settle!r} s",
+        )
+    try:
+        n_lo, n_hi = spectra._band_range(spectra.fft_length(length), dt)
+    except validation.InputError as exc:
+        raise validation.error(
+            "duration",
+            f"the statistics window (duration - settle = {length * dt:.6g} s) is too short to "
+            f"resolve any one-third-octave band ({exc}), got {duration!r} s",
+        ) from None
+    return np.arange(n_lo, n_hi + 1)
+
+
+def _moving_inputs(discrete, dt, kernel, groups, position, moving, samples) -> dict:
+    """The moving kernel's inputs on a discrete track, laid out once: the contact's path
+    (position, end zones) first, then the eigen-solve (cached on the track), so the tasks
+    receive the laid-out modes; dt checked against every rail mode and the contact."""
+    track, wheel, contact = groups
+    limit = _stability_limit(
+        track,
+        wheel,
+        contact,
+        kernel["load"],
+        kernel["offset"],
+        kernel["speed"],
+        kernel["lateral"],
+    )
+    s0, path_speed, modes, check = _moving_run(
+        discrete, dt, kernel, limit, position, moving, samples
+    )
+    if check:  # the kernel names the limit
+        _core.simulate_moving(
+            np.zeros(2),
+            dt,
+            model=kernel,
+            modes=modes,
+            start=s0,
+            path_speed=path_speed,
+            check_step=True,
+            outputs=["vertical_force"],
+            every=1,
+            settle=0,
+        )
+    return {"modes": modes, "start": s0, "path_speed": path_speed}
+
+
+class _Outcome:
+    """The ensemble's arrays, filled chunk by chunk as the chunks finish (in any order)."""
+
+    def __init__(self, n: int, seed: int, bands: int, samples: int, keep: tuple, bar) -> None:
+        self.n, self.seed, self.bar, self.done = n, seed, bar, 0
+        self.stats = {name: np.full(n, np.nan) for name in STATISTICS[:-1]}
+        self.events = np.full(n, -1, dtype=np.int64)
+        self.levels = {name: np.full((n, bands), np.nan) for name in BAND_OUTPUTS}
+        self.kept = {name: np.full((n, samples), np.nan) for name in keep}
+        self.failed: list[FailedRealisation] = []
+
+    def merge(self, start: int, out: dict) -> None:
+        """Realisations ``start ...`` of one chunk's kernel result."""
         stop = start + out["contact_loss_events"].size
-        for name in stats:
-            stats[name][start:stop] = out[name]
-        events[start:stop] = out["contact_loss_events"]
-        for name in levels:
-            levels[name][start:stop] = out["band_levels"][name]
-        for name in kept:
-            kept[name][start:stop] = out["kept"][name]
+        for name in self.stats:
+            self.stats[name][start:stop] = out[name]
+        self.events[start:stop] = out["contact_loss_events"]
+        for name in self.levels:
+            self.levels[name][start:stop] = out["band_levels"][name]
+        for name in self.kept:
+            self.kept[name][start:stop] = out["kept"][name]
         for row, message, t, step, error in out["failures"]:
             i = start + row
-            failed.append(FailedRealisation(i, realisation_seed(seed, i), message, t, step, error))
-        done += stop - start
-        bar.update(done, len(failed))
+            seed = realisation_seed(self.seed, i)
+            self.failed.append(FailedRealisation(i, seed, message, t, step, error))
+        self.done += stop - start
+        self.bar.update(self.done, failed=len(self.failed))
 
-    starts = range(0, n, chunk)
-    if executor is None:
-        for start in starts:
-            merge(*_run_chunk(job, start, min(start + chunk, n), workers))
-    else:
-        pending = {executor.submit(_run_chunk, job, s, min(s + chunk, n), workers) for s in starts}
-        try:
-            while pending:
-                finished, pending = wait(pending, return_when=FIRST_COMPLETED)
-                for future in finished:
-                    merge(*future.result())
-        finally:
-            for future in pending:
-                future.cancel()
-
-    failed.sort(key=lambda f: f.index)
-    ok = np.ones(n, dtype=bool)
-    ok[[f.index for f in failed]] = False
-    if "in_contact" in kept:
-        kept["in_contact"] = kept["in_contact"] == 1.0
-    return EnsembleResult(
-        n=n,
-        seed=seed,
-        **stats,
-        contact_loss_events=events,
-        ok=ok,
-        band_centres=np.asarray(spectra.nominal_centre(bands), dtype=float),
-        band_levels=levels,
-        failed=tuple(failed),
-        kept=kept,
-        dt=dt,
-        duration=duration,
-        settle=settle,
-        speed=kernel["speed"],
-        load=kernel["load"],
-        offset=kernel["offset"],
-        lateral=kernel["lateral"],
-        spectrum=spectrum,
-        track=track if discrete is None else discrete,
-        wheel=wheel,
-        contact=contact,
-        window=window,
-        _amplitudes=amplitudes,
-        _period=period,
-        _samples=samples,
-        position=None if discrete is None else float(position),
-        moving=moving,
-    )
+    def results(self) -> dict:
+        """The EnsembleResult fields of the statistics, bands, kept series and failures."""
+        failed = sorted(self.failed, key=lambda f: f.index)
+        ok = np.ones(self.n, dtype=bool)
+        ok[[f.index for f in failed]] = False
+        kept = dict(self.kept)
+        if "in_contact" in kept:
+            kept["in_contact"] = kept["in_contact"] == 1.0
+        return {
+            **self.stats,
+            "contact_loss_events": self.events,
+            "ok": ok,
+            "band_levels": self.levels,
+            "failed": tuple(failed),
+            "kept": kept,
+        }

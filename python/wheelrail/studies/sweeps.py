@@ -41,7 +41,7 @@ import json
 import math
 import warnings
 from collections.abc import Mapping
-from concurrent.futures import FIRST_COMPLETED, ThreadPoolExecutor, wait
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, fields
 from dataclasses import replace as _replace
 from typing import Any, NamedTuple
@@ -49,7 +49,7 @@ from typing import Any, NamedTuple
 import numpy as np
 
 from .. import _validation as validation
-from .._parallel import _Bar, available_cores
+from .._parallel import available_cores, gather, progress_bar
 from ..contact import CREEP_LAWS, Contact
 from ..excitation.roughness import CORRUGATED_140
 from ..simulation._kernel import _kernel_args
@@ -366,7 +366,7 @@ def sweep(
     workers=None,
     executor=None,
     progress=False,
-) -> SweepResult:
+) -> SweepResult:  # reason for > 150 lines: the docstring (76) documents every option
     """Run ``n`` roughness realisations at every point of a parameter grid.
 
     Parameters
@@ -446,14 +446,7 @@ def sweep(
     n = validation.integer("n", n, minimum=1)
     seed = validation.integer("seed", seed, minimum=0)
     validation.one_of("streams", streams, ("point", "common"))
-    progress = validation.boolean("progress", progress)
-    if not isinstance(grid, Mapping):
-        raise validation.error(
-            "grid", f"expected a mapping of parameter names to values, got {type(grid).__name__}"
-        )
-    if not grid:
-        raise validation.error("grid", "expected at least one axis, got {}")
-    axes = [_axis(name, values) for name, values in grid.items()]
+    progress_bar(progress, 0)  # (checked here, with the other options)
     given = {
         "load": load,
         "offset": offset,
@@ -465,6 +458,77 @@ def sweep(
         "position": position,
         "moving": moving,
     }
+    axes, base = _axes_and_base(grid, given)
+    options = {"duration": duration, "dt": dt, "settle": settle, "chunk": chunk}
+    options = {k: v for k, v in options.items() if v is not None}
+    options["window"] = window  # None is a window too: the rectangular one, as for ensemble()
+    step = validation.positive("dt", options.get("dt", _ENSEMBLE["dt"]))
+    threads, pool_size = _pool(executor, workers)
+
+    # Every point's model and dt, checked before anything runs (a bad value named by its key).
+    points = [
+        dict(zip((a.name for a in axes), values))
+        for values in itertools.product(*(a.values for a in axes))
+    ]
+    models = _point_models(base, points, step, options)
+    with warnings.catch_warnings():  # (the checks above gave the units warnings, once)
+        warnings.filterwarnings("ignore", message=_UNITS_WARNINGS, category=UserWarning)
+        seeds = [seed if streams == "common" else point_seed(seed, m) for m in models]
+    bar = progress_bar(progress, len(points), desc="sweep", unit="grid points")
+
+    def run(k):
+        return k, ensemble(
+            n,
+            spectrum=spectrum,
+            seed=seeds[k],
+            **models[k],
+            **options,
+            workers=threads,
+            executor=target,
+            progress=False,
+        )
+
+    results: list[Any] = [None] * len(points)
+    failed_count = 0
+
+    def merge(item) -> None:
+        nonlocal failed_count
+        k, ens = item
+        results[k] = ens
+        failed_count += len(ens.failed)
+        done = sum(r is not None for r in results)
+        bar.update(done, failed=failed_count, detail=f"{done * n}/{len(points) * n} realisations")
+
+    own = ThreadPoolExecutor(max_workers=pool_size) if executor is None else None
+    target = own if own is not None else executor
+    in_flight = min(len(points), pool_size + 1 if own is not None else _IN_FLIGHT)
+    drivers = ThreadPoolExecutor(max_workers=in_flight)
+    try:
+        with warnings.catch_warnings():
+            # The units checks warned above, once, at the caller's line; the ensembles repeat
+            # the same checks in the driver threads, where a warning would point at the pool.
+            warnings.filterwarnings("ignore", message=_UNITS_WARNINGS, category=UserWarning)
+            gather(drivers, run, [(k,) for k in range(len(points))], merge)
+    finally:
+        if own is not None:
+            own.shutdown(wait=False, cancel_futures=True)
+        drivers.shutdown(wait=True, cancel_futures=True)
+        if own is not None:
+            own.shutdown(wait=True)
+    return _collect(axes, n, seed, streams, results)
+
+
+def _axes_and_base(grid, given: dict) -> tuple[list, dict]:
+    """The grid's axes and the model where it is not swept (None: ensemble()'s defaults), the
+    base model checked once (its None groups filled in: the paper's wheel, contact and track; a
+    discrete track kept as it is, its modes solved once by the first point's check)."""
+    if not isinstance(grid, Mapping):
+        raise validation.error(
+            "grid", f"expected a mapping of parameter names to values, got {type(grid).__name__}"
+        )
+    if not grid:
+        raise validation.error("grid", "expected at least one axis, got {}")
+    axes = [_axis(name, values) for name, values in grid.items()]
     for a in axes:
         if "." not in a.name and given[a.name] is not None:
             raise validation.error(
@@ -480,10 +544,13 @@ def sweep(
     _, (track_model, base["wheel"], base["contact"]) = _kernel_args(**checked)
     if not discrete:
         base["track"] = track_model
-    options = {"duration": duration, "dt": dt, "settle": settle, "chunk": chunk}
-    options = {k: v for k, v in options.items() if v is not None}
-    options["window"] = window  # None is a window too: the rectangular one, as for ensemble()
-    step = validation.positive("dt", options.get("dt", _ENSEMBLE["dt"]))
+    return axes, base
+
+
+def _pool(executor, workers) -> tuple[int, int]:
+    """``(threads per task, size of the in-process pool)``: in-process a pool of ``workers``
+    threads (default every core) runs single-threaded tasks; with an executor (its own pool)
+    each task runs ``workers`` threads (default 1)."""
     if executor is not None and not callable(getattr(executor, "submit", None)):
         raise validation.error(
             "executor", f"expected a concurrent.futures.Executor, got {type(executor).__name__}"
@@ -496,70 +563,26 @@ def sweep(
     else:
         threads = 1 if workers is None else validation.integer("workers", workers, minimum=1)
         pool_size = 0  # (the executor's)
+    return threads, pool_size
 
-    # Every point's model and dt, checked before anything runs (a bad value named by its key).
-    points = [
-        dict(zip((a.name for a in axes), values))
-        for values in itertools.product(*(a.values for a in axes))
-    ]
+
+def _point_models(base: dict, points: list[dict], step: float, options: dict) -> list[dict]:
+    """Every grid point's model, checked (with dt ``step``) before anything runs; on a discrete
+    track also the contact's path over ``duration``."""
     models = []
     for point in points:
         _check_point(base, point, step)
         models.append(_model(base, point))
-    duration_ = validation.positive("duration", options.get("duration", _ENSEMBLE["duration"]))
+    duration = validation.positive("duration", options.get("duration", _ENSEMBLE["duration"]))
     for point, m in zip(points, models):
         if isinstance(m["track"], DiscreteTrack):
-            _check_path(m, point, step, duration_)
-    with warnings.catch_warnings():  # (the checks above gave the units warnings, once)
-        warnings.filterwarnings("ignore", message=_UNITS_WARNINGS, category=UserWarning)
-        seeds = [seed if streams == "common" else point_seed(seed, m) for m in models]
+            _check_path(m, point, step, duration)
+    return models
 
+
+def _collect(axes: list, n: int, seed: int, streams: str, results: list) -> SweepResult:
+    """The grid's ensembles stacked into a SweepResult ([axes..., realisation])."""
     shape = tuple(len(a.values) for a in axes)
-    results: list[Any] = [None] * len(points)
-    bar = _Bar(len(points), n, progress)
-    own = ThreadPoolExecutor(max_workers=pool_size) if executor is None else None
-    target = own if own is not None else executor
-    in_flight = min(len(points), pool_size + 1 if own is not None else _IN_FLIGHT)
-    drivers = ThreadPoolExecutor(max_workers=in_flight)
-
-    def run(k):
-        return k, ensemble(
-            n,
-            spectrum=spectrum,
-            seed=seeds[k],
-            **models[k],
-            **options,
-            workers=threads,
-            executor=target,
-            progress=False,
-        )
-
-    failed_count = 0
-    pending: set = set()
-    try:
-        with warnings.catch_warnings():
-            # The units checks warned above, once, at the caller's line; the ensembles repeat
-            # the same checks in the driver threads, where a warning would point at the pool.
-            warnings.filterwarnings("ignore", message=_UNITS_WARNINGS, category=UserWarning)
-            pending = {drivers.submit(run, k) for k in range(len(points))}
-            done = 0
-            while pending:
-                finished, pending = wait(pending, return_when=FIRST_COMPLETED)
-                for future in finished:
-                    k, ens = future.result()
-                    results[k] = ens
-                    done += 1
-                    failed_count += len(ens.failed)
-                    bar.update(done, failed_count)
-    finally:
-        for future in pending:
-            future.cancel()
-        if own is not None:
-            own.shutdown(wait=False, cancel_futures=True)
-        drivers.shutdown(wait=True, cancel_futures=True)
-        if own is not None:
-            own.shutdown(wait=True)
-
     first: EnsembleResult = results[0]
     names = [s for s in STATISTICS if hasattr(first, s)]
     statistics = {

@@ -9,14 +9,8 @@ import numpy as np
 import pytest
 
 import wheelrail as wr
-from wheelrail.track.discrete import (
-    DiscreteTrack,
-    TrackModes,
-    _element_mass,
-    _element_stiffness,
-    _shape,
-    pinned_pinned_frequency,
-)
+from wheelrail.track._timoshenko import _element_mass, _element_stiffness, _shape
+from wheelrail.track.discrete import DiscreteTrack, TrackModes, pinned_pinned_frequency
 from wheelrail.track.receptance import TrackParameters
 
 P = TrackParameters()

@@ -26,6 +26,7 @@ __all__ = [
     "from_profile",
     "generate",
     "line_amplitudes",
+    "line_layout",
     "LineSpectrum",
     "period_samples",
     "random_phases",
@@ -256,6 +257,41 @@ def period_samples(bandwidth, dt):
     return max(int(round(1.0 / (bandwidth * dt))), 1)
 
 
+def line_layout(spectrum, dt, speed, *, bandwidth=5.0, cutoff=50.0, check_bandwidth=True):
+    """The period (samples) and the lines :func:`generate` synthesises a roughness from.
+
+    The spectrum must lie below the Nyquist frequency ``1 / (2 dt)`` at ``speed``; the lines are
+    ``line_amplitudes`` of the spectrum ``1 / (N dt)`` apart over one period of ``N =
+    period_samples(bandwidth, dt)`` samples, up to Nyquist.  The ensemble lays its
+    realisations out with this same function, so that each is its ``generate()`` to the bit.
+    ``check_bandwidth``: refuse a ``bandwidth`` too coarse for the spectrum's bands (a
+    caller's own value; the ensemble's fixed 5 Hz lines are not checked).
+
+    Examples
+    --------
+    >>> import wheelrail as wr
+    >>> n, lines = line_layout(wr.CORRUGATED_140, 2e-6, 140 / 3.6)
+    >>> n, lines.amplitudes.size == lines.frequencies.size
+    (100000, True)
+    """
+    top = float(spectrum.band_edges(speed)[-1])
+    nyquist = 0.5 / dt
+    if top > nyquist:
+        raise validation.error(
+            "dt",
+            f"too coarse: the highest band reaches {top:.6g} Hz at speed {speed:.6g} m/s, above "
+            f"the Nyquist frequency {nyquist:.6g} Hz (use dt <= {0.5 / top:.6g} s), got {dt!r} s",
+        )
+    if check_bandwidth:
+        # the requested spacing first, so that an error names the value the caller gave
+        _check_bandwidth(spectrum, speed, bandwidth, validation.non_negative("cutoff", cutoff))
+    n_period = period_samples(bandwidth, dt)
+    lines = line_amplitudes(
+        spectrum, speed=speed, bandwidth=1.0 / (n_period * dt), cutoff=cutoff, fmax=nyquist
+    )
+    return n_period, lines
+
+
 def generate(
     spectrum,
     dt,
@@ -333,20 +369,7 @@ def generate(
     bandwidth = validation.positive("bandwidth", bandwidth)
     if fade_in is not None:
         fade_in = validation.non_negative("fade_in", fade_in)
-    top = float(spectrum.band_edges(speed)[-1])
-    nyquist = 0.5 / dt
-    if top > nyquist:
-        raise validation.error(
-            "dt",
-            f"too coarse: the highest band reaches {top:.6g} Hz at speed {speed:.6g} m/s, above "
-            f"the Nyquist frequency {nyquist:.6g} Hz (use dt <= {0.5 / top:.6g} s), got {dt!r} s",
-        )
-    # the requested spacing first, so that an error names the value the caller gave
-    _check_bandwidth(spectrum, speed, bandwidth, validation.non_negative("cutoff", cutoff))
-    n_period = period_samples(bandwidth, dt)
-    lines = line_amplitudes(
-        spectrum, speed=speed, bandwidth=1.0 / (n_period * dt), cutoff=cutoff, fmax=nyquist
-    )
+    n_period, lines = line_layout(spectrum, dt, speed, bandwidth=bandwidth, cutoff=cutoff)
     phases = random_phases(seed, lines.amplitudes.size)
     period = synthesise(lines.amplitudes, phases, n_period)
     samples = int(round(duration / dt)) + 1

@@ -148,23 +148,8 @@ class SimulationResult:
     #: computed from its series on first use: the same kernel code, the same bits).
     _statistics: dict | None = None
 
-    #: Names of the per-sample arrays.
-    SERIES = (
-        "time",
-        "roughness",
-        "vertical_force",
-        "lateral_force",
-        "lateral_force_wheel",
-        "wheel_vertical",
-        "rail_vertical",
-        "wheel_lateral",
-        "rail_lateral",
-        "rail_rotation",
-        "small_mass_lateral",
-        "wheel_contact_vertical",
-        "wheel_contact_lateral",
-        "in_contact",
-    )
+    #: Names of the per-sample arrays: the time, the roughness and every output.
+    SERIES = ("time", "roughness", *OUTPUTS)
 
     @functools.cached_property
     def statistics(self) -> dict:

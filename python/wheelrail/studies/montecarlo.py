@@ -35,7 +35,7 @@ from .._core import SimulationError
 from .._parallel import available_cores, gather, progress_bar
 from ..analysis import spectra
 from ..excitation.roughness import CORRUGATED_140, RoughnessSpectrum
-from ..excitation.synthesis import line_amplitudes, period_samples, random_phases
+from ..excitation.synthesis import line_layout, random_phases
 from ..paper import SETTLE, SPEED
 from ..simulation._kernel import _discrete_track, _kernel_args, _moving_run, _stability_limit
 from ..simulation.result import settle_index
@@ -197,18 +197,9 @@ def _run_moving(job: _Job, phases: np.ndarray, first: int, threads: int) -> dict
 
 def _line_layout(spectrum, dt, speed):
     """Period length and line amplitudes exactly as
-    :func:`wheelrail.excitation.synthesis.generate`."""
-    top = float(spectrum.band_edges(speed)[-1])
-    nyquist = 0.5 / dt
-    if top > nyquist:
-        raise validation.error(
-            "dt",
-            f"too coarse: the highest band reaches {top:.6g} Hz at speed {speed:.6g} m/s, above "
-            f"the Nyquist frequency {nyquist:.6g} Hz (use dt <= {0.5 / top:.6g} s), got {dt!r} s",
-        )
-    period = period_samples(BANDWIDTH, dt)
-    lines = line_amplitudes(
-        spectrum, speed=speed, bandwidth=1.0 / (period * dt), cutoff=CUTOFF, fmax=nyquist
+    :func:`wheelrail.excitation.synthesis.generate` (its own layout)."""
+    period, lines = line_layout(
+        spectrum, dt, speed, bandwidth=BANDWIDTH, cutoff=CUTOFF, check_bandwidth=False
     )
     return period, np.ascontiguousarray(lines.amplitudes, dtype=np.float64)
 

@@ -10,6 +10,7 @@ sleepers with its modes and the moving contact over them.
 :mod:`.statespace`      causal state-space modes of a damped FE track
 :mod:`.discrete`        the rail on discrete sleepers
 :mod:`.discrete_modes`  its modes for modal superposition
+:mod:`.viscous`         its causal (viscous) damping
 :mod:`.moving`          the moving contact's modal data for the kernel
 ======================  ===========================================================
 """

@@ -47,10 +47,12 @@ import scipy.sparse
 import scipy.sparse.linalg
 
 from .. import _validation as validation
-from ._timoshenko import _element_mass, _element_stiffness, _point_flexibility, _shape
+from ._discrete_fe import assemble
+from ._timoshenko import _point_flexibility, _shape
 from .discrete_modes import TrackModes, _positions
 from .receptance import TrackParameters, _frequencies
 from .statespace import DENSE_MAX_DOF, StateSpaceModes, quadratic_modes
+from .viscous import ViscousDamping, support_resonances
 
 __all__ = [
     "DEFAULT_ELEMENTS_PER_BAY",
@@ -121,92 +123,6 @@ def _lognormal(rng: np.random.Generator, cv: float, n: int) -> np.ndarray:
         return np.ones(n)
     s2 = math.log1p(cv * cv)
     return rng.lognormal(mean=-0.5 * s2, sigma=math.sqrt(s2), size=n)
-
-
-def support_resonances(params: TrackParameters) -> tuple[float, float]:
-    """The two resonances of the locally reacting support, Hz: ``(track on ballast, rail on pad)``.
-
-    Rail mass ``rho A`` on the pad ``k_pv`` over the sleeper mass ``m_s`` on the ballast
-    ``k_bv`` (all per unit length, Table 1), the two-mass system whose natural frequencies are
-    the roots of ``(k_pv - rho A w^2)(k_pv + k_bv - m_s w^2) = k_pv^2``: 79.6 and 550 Hz for
-    Table 1, the receptance peaks of section 2 ("about 80 Hz, track on ballast; 550 Hz, rail on
-    pads").  The ballast's loss matters most at the lower, where the whole track bounces on it;
-    the pad's at the upper, where the rail bounces on the pads over nearly still sleepers.
-
-    Examples
-    --------
-    >>> [round(x, 1) for x in support_resonances(TrackParameters())]
-    [79.6, 549.6]
-    """
-    mr, ms = params.rho * params.A, params.m_s
-    kp, kb = params.k_pv, params.k_bv
-    a = mr * ms
-    b = -(mr * (kp + kb) + ms * kp)
-    c = kp * kb
-    disc = math.sqrt(b * b - 4.0 * a * c)
-    w2_low = 2.0 * c / (-b + disc)  # the smaller root without cancellation
-    w2_high = (-b + disc) / (2.0 * a)
-    return math.sqrt(w2_low) / (2.0 * math.pi), math.sqrt(w2_high) / (2.0 * math.pi)
-
-
-@dataclass(frozen=True)
-class ViscousDamping:
-    """Reference frequencies of the causal (viscous) damping of a :class:`DiscreteTrack`, Hz.
-
-    Hysteretic damping ``k (1 + i eta)`` is replaced, element by element, by a viscous damper
-    ``c = eta k / omega_ref`` with the same dissipation at ``omega_ref = 2 pi f_ref``
-    (``c omega = eta k`` there; below it the damper dissipates less, above it more).  ``None``
-    takes the default, chosen where that element's loss matters most:
-
-    * ``pad``: the pinned-pinned frequency (:func:`pinned_pinned_frequency`, 1060 Hz for
-      Table 1 at 0.6 m).  The pads' loss sets the rail-on-pad resonance (550 Hz, the upper of
-      :func:`support_resonances`) and the decay of the bending waves that propagate above it;
-      a reference at the resonance itself under-damps the pinned-pinned band and over-damps
-      2-5 kHz by up to 9x (``c omega / k`` grows with frequency), which the pinned-pinned
-      frequency, in the middle of the band where the pads act, balances;
-    * ``ballast``: the track-on-ballast resonance, the lower of :func:`support_resonances`
-      (79.6 Hz), where the whole track bounces on the ballast; above the pad resonance the pads
-      isolate the sleepers and the ballast damper hardly matters (the error is least at this
-      reference: 65 Hz or 100 Hz are worse);
-    * ``rail``: the second pinned-pinned frequency (``order=2``, 2816 Hz): the rail's own loss
-      ``eta_r`` enters as stiffness-proportional damping ``eta_r K_e / omega_ref`` of each
-      element and sets the heights of the pinned-pinned peaks (their modes have nodes at the
-      sleepers, so the pads hardly damp them); 2816 Hz balances the first order against the
-      second and third (at the first order, 1060 Hz, the second peak is 5.6 dB low);
-    * ``end``: the graded end-zone loss, as the same stiffness-proportional element damping
-      ``eta_end,e K_e / omega_ref``; by default the rail's reference.  It grows with frequency,
-      so the end zones absorb the short waves (which the supports damp least) more than the
-      hysteretic zone does and the long ones less; the track-length convergence holds
-      (``docs/discrete.md``).  It also puts the slow real eigenvalues of the overdamped
-      end-zone element modes, which accumulate at ``-omega_ref / (eta_r + eta_end)``
-      (9.1 kHz for the default zone), above the ``fmax`` a moving wheel needs.
-
-    With these defaults the viscous receptance of the default track is within 1.0-1.1 dB rms
-    (4.3 dB max) of the hysteretic one over 50 Hz - 5 kHz, against 1.2 dB rms (5.6 dB max)
-    with the pad at its resonance and the rail at the pinned-pinned frequency
-    (``docs/discrete.md``, "Time-domain damping and state-space modes").
-
-    Parameters
-    ----------
-    pad, ballast, rail, end : float or None
-        Reference frequencies, Hz (finite, positive), or ``None`` for the default above.
-
-    Examples
-    --------
-    >>> ViscousDamping(pad=600.0).pad
-    600.0
-    """
-
-    pad: float | None = None
-    ballast: float | None = None
-    rail: float | None = None
-    end: float | None = None
-
-    def __post_init__(self) -> None:
-        for name in ("pad", "ballast", "rail", "end"):
-            value = getattr(self, name)
-            if value is not None:
-                object.__setattr__(self, name, _positive(name, value))
 
 
 @dataclass(frozen=True)
@@ -418,74 +334,7 @@ class DiscreteTrack:
         cache = self._cache
         if "mesh" in cache:
             return cache["mesh"]
-        n_e, L = self.elements_per_bay, self.spacing
-        half = n_e // 2
-        # element lengths: overhang, bays, overhang
-        le = np.concatenate(
-            [np.full(half, 0.5 * L / half)]
-            + [np.full(n_e, b / n_e) for b in self._bays]
-            + [np.full(half, 0.5 * L / half)]
-        )
-        node_x = np.concatenate([[0.0], np.cumsum(le)])
-        n_nodes = node_x.size
-        sleeper_node = half + n_e * np.arange(self.n_bays + 1)
-        # DOFs: rail node i -> (w, theta) at 2i, 2i+1; sleeper s -> 2 n_nodes + s
-        n_dof = 2 * n_nodes + self.n_bays + 1
-        p = self.params
-        EI, kGA = p.E * p.I, p.kappa * p.G * p.A
-        rhoA, rhoI = p.rho * p.A, p.rho * p.I
-        # extra rail loss factor of each element: a quadratic ramp from 0 at the inner edge of
-        # each end zone (end_bays bays plus the overhang) to end_loss_factor at the rail end
-        centre = 0.5 * (node_x[:-1] + node_x[1:])
-        zone = self.end_bays * L + 0.5 * L
-        depth = np.maximum(zone - np.minimum(centre, node_x[-1] - centre), 0.0) / zone
-        eta_end = self.end_loss_factor * depth**2 if self.end_bays > 0 else np.zeros(le.size)
-        rows, cols, kv, mv, kiv, kev = [], [], [], [], [], []
-        idx = np.arange(4)
-        for e, length in enumerate(le):
-            phi = 12.0 * EI / (kGA * length * length)
-            ke = _element_stiffness(length, EI, kGA)
-            me = _element_mass(length, rhoA, rhoI, phi)
-            dofs = 2 * e + idx
-            rows.append(np.repeat(dofs, 4))
-            cols.append(np.tile(dofs, 4))
-            kv.append(ke.ravel())
-            kiv.append((p.eta_r + eta_end[e]) * ke.ravel())
-            kev.append(eta_end[e] * ke.ravel())
-            mv.append(me.ravel())
-        rows_r = np.concatenate(rows)
-        cols_r = np.concatenate(cols)
-        shape = (n_dof, n_dof)
-        k_rail = scipy.sparse.coo_matrix((np.concatenate(kv), (rows_r, cols_r)), shape).tocsc()
-        k_rail_i = scipy.sparse.coo_matrix((np.concatenate(kiv), (rows_r, cols_r)), shape).tocsc()
-        # sum_e eta_end,e K_e: the end zones' extra loss, for the viscous damping matrix
-        k_rail_end = scipy.sparse.coo_matrix((np.concatenate(kev), (rows_r, cols_r)), shape).tocsc()
-        m = scipy.sparse.coo_matrix((np.concatenate(mv), (rows_r, cols_r)), shape).tolil()
-        s_dof = 2 * n_nodes + np.arange(self.n_bays + 1)
-        r_dof = 2 * sleeper_node
-        m[s_dof, s_dof] = self.sleeper_mass
-        # pads between rail node and sleeper; ballast from sleeper to ground
-        pr, pc, pv = [], [], []
-        for a, b, k in zip(r_dof, s_dof, self._pad):
-            pr += [a, a, b, b]
-            pc += [a, b, a, b]
-            pv += [k, -k, -k, k]
-        k_pad = scipy.sparse.coo_matrix((pv, (pr, pc)), shape).tocsc()
-        k_bal = scipy.sparse.coo_matrix((self._ballast, (s_dof, s_dof)), shape).tocsc()
-        mesh = {
-            "le": le,
-            "node_x": node_x,
-            "sleeper_node": sleeper_node,
-            "n_dof": n_dof,
-            "k_rail": k_rail,
-            "k_rail_i": k_rail_i,
-            "k_rail_end": k_rail_end,
-            "eta_end": eta_end,
-            "k_pad": k_pad,
-            "k_bal": k_bal,
-            "m": m.tocsc(),
-            "phi": 12.0 * EI / (kGA * le * le),
-        }
+        mesh = assemble(self, self._bays, self._pad, self._ballast)
         cache["mesh"] = mesh
         return mesh
 

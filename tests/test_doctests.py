@@ -51,6 +51,11 @@ NO_EXAMPLE = {
     "plot.wheel.shapes_figure",
     # draws a WheelComparison (eight simulations): tests/test_flexible.py draws it
     "plot.wheel.comparison_figure",
+    # compute the whole 920 mm wheel (11 harmonics, ~10 s) and write the shipped CSV / draw the
+    # docs' figures (tools/wheel_920.py): tests/test_wheelfe.py recomputes harmonics 0, 2 and
+    # 5 and compares them with the CSV, and draws an FE run's figures
+    "wheel.section_920.write_wheel_920_csv",
+    "plot.wheel.wheel_920_figures",
 }
 
 

@@ -195,7 +195,7 @@ def test_wheel_920_is_plausible():
     # diameters and no nodal circle lie near where published modes of 920 mm wheels are
     # (Thompson 1993, 2009: n = 2 near 350-400 Hz, n = 3 near 1 kHz, then roughly 1.8, 2.7,
     # 3.6 kHz).  15 %: the section is representative, and real wheels differ by about that.
-    result = section_920._wheel_920(harmonics=range(2, 7))
+    result = section_920.wheel_920_fe(harmonics=range(2, 7))
     assert 300.0 < result.mass < 400.0
     m = result.modes
     firsts = [

@@ -26,7 +26,7 @@ MOVED: dict[str, tuple[str, ...]] = {
     "discrete": ("track.discrete", "track.discrete_modes", "plot.discrete"),
     "discrete_figures": ("plot.discrete",),
     "figures": ("plot.paper", "plot._matplotlib", "plot.wheel"),
-    "fitting": ("track.fitting",),
+    "fitting": ("track.fitting", "track.receptance_csv"),
     "flexible": ("studies.wheel_comparison",),
     "impacts": ("studies.impacts", "plot.impact", "cli._options"),
     "linear": ("analysis.linear",),
@@ -36,7 +36,7 @@ MOVED: dict[str, tuple[str, ...]] = {
     "progress": ("_parallel",),
     "receptance": ("track.receptance", "plot.receptance"),
     "receptance_csv": ("track.receptance_csv",),
-    "reproduce": ("studies.reproduction", "studies.findings"),
+    "reproduce": ("studies.reproduction", "studies.findings", "simulation.cases"),
     "roughness": ("excitation.roughness", "excitation.synthesis"),
     "spectra": ("analysis.spectra", "_bands"),
     "statespace": ("track.statespace",),
@@ -47,6 +47,11 @@ MOVED: dict[str, tuple[str, ...]] = {
     "wheelfe": ("wheel.fe", "wheel._mesh", "wheel.section_920"),
     "wheelmodes": ("wheel.modes",),
     "wheels": ("wheel.shipped",),
+}
+
+#: Names that moved under another name: (old module, old name) -> (new home, new name).
+RENAMED: dict[tuple[str, str], tuple[str, str]] = {
+    ("wheelfe", "write_figures"): ("plot.wheel", "wheel_920_figures"),
 }
 
 _PACKAGE = __name__.rpartition(".")[0]
@@ -74,6 +79,10 @@ class _Alias(types.ModuleType):
     def __getattr__(self, name: str) -> Any:
         if name.startswith("__"):
             raise AttributeError(name)
+        old = self.__name__.rpartition(".")[2]
+        if (old, name) in RENAMED:
+            home, new = RENAMED[old, name]
+            return getattr(importlib.import_module(f"{_PACKAGE}.{home}"), new)
         for home in self._homes:
             module = importlib.import_module(f"{_PACKAGE}.{home}")
             if hasattr(module, name):

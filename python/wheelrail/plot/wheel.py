@@ -7,6 +7,8 @@ The functions take a :class:`wheelrail.wheel.fe.WheelFE` (or, for the receptance
 
 from __future__ import annotations
 
+import os
+
 import numpy as np
 
 from ..wheel.modes import WheelModes
@@ -230,3 +232,18 @@ def wheel_figure(out_dir: str, wheel=None, *, name: str = "flexible_wheel.png") 
             title="(b) linear model, forces per roughness")  # fmt: skip
     ax2.legend(fontsize=7)
     return _save(fig, out_dir, name)
+
+
+def wheel_920_figures(out_dir: str | os.PathLike[str]) -> list[str]:
+    """Draw the figures of ``docs/wheel.md`` for the shipped 920 mm wheel into ``out_dir`` (PNG;
+    needs matplotlib and scikit-fem): the section and its modes, mode shapes, and the contact
+    receptances beside the rigid wheel's.  ``python tools/wheel_920.py --figures DIR`` runs it."""
+    from ..wheel.section_920 import wheel_920_fe
+
+    out = os.fspath(out_dir)
+    fe = wheel_920_fe()
+    return [
+        modes_figure(out, fe, "WHEEL_920"),
+        shapes_figure(out, fe),
+        receptance_figure(out, fe.modes),
+    ]

@@ -4,12 +4,13 @@ recompute them."""
 
 from __future__ import annotations
 
+import os
 from dataclasses import dataclass
 
 from .fe import WheelFE, analyse
 from .modes import WheelModes
 
-__all__ = ["WHEEL_920", "wheel_920_modes", "WheelSection"]
+__all__ = ["write_wheel_920_csv", "WHEEL_920", "wheel_920_modes", "WheelSection"]
 
 
 @dataclass(frozen=True)
@@ -110,10 +111,19 @@ def wheel_920_modes(harmonics=range(0, 11)) -> WheelModes:
     ...      < 1e-9)
     True
     """
-    return _wheel_920(harmonics).modes
+    return wheel_920_fe(harmonics).modes
 
 
-def _wheel_920(harmonics=range(0, 11)) -> WheelFE:
+def wheel_920_fe(harmonics=range(0, 11)) -> WheelFE:
+    """The shipped wheel's FE run (mesh, modes and shapes, :class:`~wheelrail.wheel.fe.WheelFE`)
+    for the harmonics ``harmonics`` (numbers of nodal diameters), modes to 6 kHz.
+
+    Examples
+    --------
+    >>> fe = wheel_920_fe(harmonics=[2])  # ~1 s
+    >>> type(fe).__name__, sorted(set(fe.modes.nodal_diameters.tolist()))
+    ('WheelFE', [2])
+    """
     w = WHEEL_920
     return analyse(
         w.outline,
@@ -123,3 +133,15 @@ def _wheel_920(harmonics=range(0, 11)) -> WheelFE:
         mesh_size=w.mesh_size,
         clamped_radius=w.clamped_radius,
     )
+
+
+def write_wheel_920_csv(path: str | os.PathLike[str] | None = None) -> str:
+    """Compute :func:`wheel_920_modes` and write it (default: the package's
+    ``data/wheel_920_modes.csv``, the file :func:`wheelrail.wheel_920` loads); returns the path.
+    ``python tools/wheel_920.py`` runs it (and draws the docs' figures)."""
+    if path is None:
+        path = os.path.join(
+            os.path.dirname(os.path.dirname(__file__)), "data", "wheel_920_modes.csv"
+        )
+    wheel_920_modes().to_csv(path)
+    return os.fspath(path)

@@ -354,11 +354,13 @@ def _new_home(old: str, name: str):
 def test_an_old_module_warns_once_and_gives_the_new_objects(old, monkeypatch):
     _fresh(monkeypatch, old)
     with pytest.warns(DeprecationWarning, match=rf"wheelrail\.{old} is deprecated") as record:
-        module = importlib.import_module(f"wheelrail.{old}")
+        __import__(f"wheelrail.{old}")  # as an import statement does
+    module = sys.modules[f"wheelrail.{old}"]
     assert len([w for w in record if issubclass(w.category, DeprecationWarning)]) == 1
-    assert f"wheelrail.{_compat.MOVED[old][0].lstrip('_')}" in str(record[0].message) or (
-        "." in _compat.MOVED[old][0]
-    )
+    home = _compat.MOVED[old][0]
+    if not any(part.startswith("_") for part in home.split(".")):
+        assert f"wheelrail.{home};" in str(record[0].message)  # names the new home
+    assert record[0].filename == __file__  # at the importing line, not inside the package
     with warnings.catch_warnings():
         warnings.simplefilter("error")  # once: importing or touching it again is silent
         assert importlib.import_module(f"wheelrail.{old}") is module

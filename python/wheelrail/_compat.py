@@ -13,6 +13,7 @@ from __future__ import annotations
 import importlib
 import importlib.abc
 import importlib.machinery
+import os
 import sys
 import types
 import warnings
@@ -58,16 +59,32 @@ _PACKAGE = __name__.rpartition(".")[0]
 _warned: set[str] = set()
 
 
-def _warn(old: str, stacklevel: int) -> None:
+def _warn(old: str) -> None:
+    """Warn once about ``old``, at the first frame outside the package and the import system
+    (the user's import or attribute access)."""
     if old in _warned:
         return
     _warned.add(old)
-    new = MOVED[old][0].lstrip("_").replace("._", ".")
+    package = os.path.dirname(os.path.abspath(__file__)) + os.sep
+    level, frame = 2, sys._getframe(1)  # stacklevel 2: _warn's caller
+    while frame is not None:
+        name = frame.f_code.co_filename
+        if name.startswith("<frozen importlib"):
+            pass  # (warnings.warn skips the import system's frames itself)
+        elif os.path.abspath(name).startswith(package):
+            level += 1
+        else:
+            break
+        frame = frame.f_back
+    home = MOVED[old][0]
+    if any(part.startswith("_") for part in home.split(".")):  # a private module now
+        where = f"its public names are {_PACKAGE}'s own"
+    else:
+        where = f"its names moved to {_PACKAGE}.{home}; import them from there or from {_PACKAGE}"
     warnings.warn(
-        f"{_PACKAGE}.{old} is deprecated: its names moved to {_PACKAGE}.{new} (see the module "
-        f"map in the documentation); import them from there or from {_PACKAGE} itself",
+        f"{_PACKAGE}.{old} is deprecated: {where} (docs/modules.md maps every earlier module)",
         DeprecationWarning,
-        stacklevel=stacklevel,
+        stacklevel=level,
     )
 
 
@@ -118,7 +135,7 @@ class _Finder(importlib.abc.MetaPathFinder, importlib.abc.Loader):
 
     def create_module(self, spec: importlib.machinery.ModuleSpec) -> types.ModuleType:
         old = spec.name.rpartition(".")[2]
-        _warn(old, stacklevel=5)
+        _warn(old)
         return _alias(old)
 
     def exec_module(self, module: types.ModuleType) -> None:
@@ -133,5 +150,5 @@ def install() -> None:
 
 def old_module(name: str) -> types.ModuleType:
     """The package attribute ``wheelrail.<name>`` of an earlier module (warns once)."""
-    _warn(name, stacklevel=4)
+    _warn(name)
     return _alias(name)

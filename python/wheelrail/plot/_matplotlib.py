@@ -6,7 +6,7 @@ from __future__ import annotations
 import io
 import os
 
-__all__ = ["require_matplotlib"]
+__all__ = ["pyplot", "require_matplotlib"]
 
 INSTALL_HINT = "pip install 'wheelrail[plot]'  (or: pip install matplotlib)"
 
@@ -61,3 +61,22 @@ def _band_axis(ax) -> None:
     ax.minorticks_off()
     ax.set_xlabel("one-third-octave band centre frequency, Hz")
     ax.grid(True, alpha=0.3)
+
+
+def pyplot():
+    """Import ``matplotlib.pyplot`` for a figure a user will look at (a result's ``plot``
+    method: the figure joins pyplot's, so a notebook shows it), or raise ImportError saying how
+    to install it.
+
+    Examples
+    --------
+    >>> pyplot().__name__
+    'matplotlib.pyplot'
+    """
+    try:
+        import matplotlib.pyplot as plt
+    except ImportError as exc:
+        raise ImportError(
+            f"the figure needs matplotlib, which is not installed: {INSTALL_HINT}"
+        ) from exc
+    return plt

@@ -295,49 +295,16 @@ class EnsembleResult:
         return np.percentile(self._levels(output), q, axis=0)
 
     def plot_percentiles(self, outputs=None, q=(5, 50, 95), *, ax=None):
-        """Plot the percentile bands of the band levels (Figure 11's presentation).
-
-        One axes per output (default: all four): the range between the lowest and highest
-        percentile of ``q`` shaded, each percentile a line. The levels are those of the
-        ensemble's ``window`` (Hann by default, as Figure 11; the title says which).
-        matplotlib is imported here.
+        """Plot the percentile bands of the band levels (Figure 11's presentation):
+        :func:`wheelrail.plot.ensemble.band_percentiles_figure` of this result.
 
         Returns
         -------
         matplotlib.figure.Figure
         """
-        import matplotlib.pyplot as plt
+        from ..plot.ensemble import band_percentiles_figure
 
-        outputs = list(self.band_levels) if outputs is None else list(outputs)
-        q = np.atleast_1d(np.asarray(q, dtype=float))
-        if ax is None:
-            fig, axes = plt.subplots(
-                len(outputs), 1, figsize=(7, 2.6 * len(outputs)), sharex=True, squeeze=False
-            )
-            axes = axes[:, 0]
-        else:
-            axes = np.atleast_1d(ax)
-            fig = axes[0].figure
-            if axes.size != len(outputs):
-                raise validation.error("ax", f"expected {len(outputs)} axes, got {axes.size}")
-        for a, output in zip(axes, outputs):
-            p = np.atleast_2d(self.band_percentiles(output, q))
-            f = self.band_centres
-            a.fill_between(f, p[0], p[-1], alpha=0.25, step="mid", label=f"{q[0]:g}-{q[-1]:g} %")
-            for row, qq in zip(p, q):
-                a.plot(f, row, drawstyle="steps-mid", lw=1.0, label=f"{qq:g} %")
-            unit = "dB re 1 N" if BAND_OUTPUTS[output] == 1.0 else "dB re 1 um"
-            a.set_ylabel(f"{output}\n{unit}")
-            a.set_xscale("log")
-            a.grid(True, which="both", alpha=0.3)
-        axes[0].legend(fontsize="small")
-        window = "Hann window" if self.window == "hann" else "rectangular window"
-        axes[0].set_title(
-            f"{int(np.count_nonzero(self.ok))} realisations, one-third-octave band levels "
-            f"({window}, t >= {self.settle:g} s)"
-        )
-        axes[-1].set_xlabel("band centre frequency, Hz")
-        return fig
+        return band_percentiles_figure(self, outputs, q, ax=ax)
 
     def _columns(self, bands=True):
         cols = {name: getattr(self, name) for name in STATISTICS}

@@ -13,7 +13,6 @@ SweepResult({offset: 2}, n=2, seed=0, streams='point', failed=0)
 from __future__ import annotations
 
 import itertools
-import math
 from dataclasses import dataclass
 from functools import cached_property
 from typing import Any
@@ -248,57 +247,16 @@ class SweepResult:
         return out[0] if np.ndim(q) == 0 else out
 
     def plot(self, statistics=None, q=(5, 50, 95)):
-        """Each statistic against the first axis: the median over realisations as a line with
-        the band between the lowest and highest percentile of ``q`` shaded; every combination
-        of the other axes a line of its own. matplotlib is imported here.
+        """Each statistic against the first axis, a line per combination of the others:
+        :func:`wheelrail.plot.sweep.sweep_figure` of this result.
 
         Returns
         -------
         matplotlib.figure.Figure
         """
-        import matplotlib.pyplot as plt
+        from ..plot.sweep import sweep_figure
 
-        names = [s for s in (statistics or self.statistics) if s != "ok"]
-        q = tuple(float(v) for v in np.atleast_1d(q))
-        cols = 2 if len(names) > 1 else 1
-        rows = math.ceil(len(names) / cols)
-        fig, axs = plt.subplots(rows, cols, figsize=(6.0 * cols, 2.6 * rows), squeeze=False)
-        first = self.dims[0]
-        labels = self.axes[first]
-        numeric = isinstance(labels[0], float)
-        x = np.asarray(labels, dtype=float) if numeric else np.arange(len(labels))
-        others = [d for d in self.dims[1:]]
-        combos = list(itertools.product(*(range(len(self.axes[d])) for d in others)))
-        for a, name in zip(axs.flat, names):
-            p = self.percentiles(name, q)  # (len(q), *shape)
-            p = p.reshape(len(q), len(labels), -1)
-            for k, combo in enumerate(combos):
-                lab = ", ".join(f"{d}={_label(self.axes[d][j])}" for d, j in zip(others, combo))
-                (line,) = a.plot(x, p[len(q) // 2, :, k], marker="o", ms=3, label=lab or None)
-                a.fill_between(x, p[0, :, k], p[-1, :, k], color=line.get_color(), alpha=0.2)
-            unit = self._units.get(name, "")
-            a.set_ylabel(f"{name}\n{unit}" if unit and unit != "1" else name, fontsize="small")
-            a.grid(True, alpha=0.3)
-            if not numeric:
-                a.set_xticks(x)
-                a.set_xticklabels([str(v) for v in labels])
-        for a in list(axs.flat)[len(names) :]:
-            a.set_visible(False)
-        for a in axs[-1]:
-            unit = self._units[first]
-            a.set_xlabel(f"{first}, {unit}" if unit and unit != "1" else first)
-        if combos and others:
-            axs.flat[0].legend(fontsize="x-small")
-        fig.suptitle(
-            f"{self.n} realisations per grid point: median, {q[0]:g}-{q[-1]:g} % band",
-            fontsize="medium",
-        )
-        fig.tight_layout()
-        return fig
-
-
-def _label(value):
-    return f"{value:g}" if isinstance(value, float) else str(value)
+        return sweep_figure(self, statistics, q)
 
 
 def _has_engine(name):

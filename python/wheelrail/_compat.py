@@ -66,7 +66,8 @@ def _warn(old: str) -> None:
         return
     _warned.add(old)
     package = os.path.dirname(os.path.abspath(__file__)) + os.sep
-    level, frame = 2, sys._getframe(1)  # stacklevel 2: _warn's caller
+    level = 2  # stacklevel 2: _warn's caller
+    frame: types.FrameType | None = sys._getframe(1)
     while frame is not None:
         name = frame.f_code.co_filename
         if name.startswith("<frozen importlib"):

@@ -224,7 +224,7 @@ def test_generate_and_ensemble_take_a_filtered_spectrum():
     filtered = CORRUGATED_140.contact_filtered(load=50e3, method="hertz")
     dt = 2e-6
     r = generate(filtered, dt, 0.2 - dt, seed=1)  # one exact period (5 Hz lines)
-    _, got = third_octave(r, dt, reference=1e-6, fmin=63, fmax=5000)
+    _, got = third_octave(r, dt, reference=1e-6, fmin=63, fmax=5000, window="rectangular")
     # 0.05 dB: the generator spreads each band's power over 5 Hz lines; the analysis bands and
     # the generation bands are the same, so one period reproduces the level (see
     # tests/test_roughness.py for the generator's own accuracy).  The 50 Hz band is left out:

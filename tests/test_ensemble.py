@@ -182,7 +182,9 @@ def test_rectangular_window_keeps_the_plain_analysis(kept):
     for i in range(2):
         res = rect.simulate(i)
         for name, reference in BAND_OUTPUTS.items():
-            _, levels = third_octave(getattr(res, name)[rect.band_start :], dt, reference=reference)
+            _, levels = third_octave(
+                getattr(res, name)[rect.band_start :], dt, reference=reference, window="rectangular"
+            )
             # As above: FFT rounding only (measured up to 1.4e-10 dB); 1e-8 dB.
             np.testing.assert_allclose(rect.band_levels[name][i], levels, rtol=0, atol=1e-8)
         # The same realisation under the Hann window: the same statistics, other band levels

@@ -160,7 +160,9 @@ def test_line_amplitudes_of_default_spectrum():
 
 def test_cutoff_removes_the_share_of_a_straddling_band():
     # the 50 Hz band [44.67, 56.23) Hz has lines 45, 50, 55; the paper's 50 Hz cutoff zeroes 45
-    centres, levels = third_octave(one_period(CORRUGATED_140), DT, reference=1e-6, fmax=50)
+    centres, levels = third_octave(
+        one_period(CORRUGATED_140), DT, reference=1e-6, fmax=50, window="rectangular"
+    )
     assert centres[-1] == 50.0
     # 1e-9 dB: exact up to rounding (analysis lines coincide with synthesis lines)
     assert abs(levels[-1] - (17.2 + 10 * np.log10(2 / 3))) < 1e-9
@@ -174,7 +176,7 @@ def test_round_trip_of_one_period(dt):
     8e-5 s puts Nyquist (6250 Hz) just above the 5 kHz band's upper edge.
     """
     centres, levels = third_octave(
-        one_period(CORRUGATED_140, dt), dt, reference=1e-6, fmin=63, fmax=5000
+        one_period(CORRUGATED_140, dt), dt, reference=1e-6, fmin=63, fmax=5000, window="rectangular"
     )
     expected = np.asarray([CORRUGATED_TABLE[int(c)] for c in centres])
     assert centres[0] == 63.0 and centres[-1] == 5000.0
@@ -201,7 +203,12 @@ def test_round_trip_random_spectra(bands, data, dt, speed, seed):
     spectrum = RoughnessSpectrum(bands, levels, speed)
     r = one_period(spectrum, dt, seed=seed, speed=speed)
     centres, got = third_octave(
-        r, dt, reference=1e-6, fmin=exact_centre(bands[0]), fmax=exact_centre(bands[-1])
+        r,
+        dt,
+        reference=1e-6,
+        fmin=exact_centre(bands[0]),
+        fmax=exact_centre(bands[-1]),
+        window="rectangular",
     )
     # exact up to rounding (see test_round_trip_of_one_period); 1e-6 dB allows for bands up to
     # 60 dB below their neighbours, where the FFT's rounding (~1e-16 of the total) shows most

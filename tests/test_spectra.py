@@ -72,7 +72,9 @@ def test_sine_of_whole_periods_at_band_centre(band, periods):
         fmin = fmax = nominal_centre(band)
     else:  # 37 periods: every band from three below to Nyquist is resolved
         fmin, fmax = nominal_centre(band - 3), None
-    centres, levels = third_octave(x, dt, reference=1e-6, fmin=fmin, fmax=fmax)
+    centres, levels = third_octave(
+        x, dt, reference=1e-6, fmin=fmin, fmax=fmax, window="rectangular"
+    )
     own = centres == nominal_centre(band)
     expected = 20 * np.log10(amplitude / np.sqrt(2) / 1e-6)
     assert np.count_nonzero(own) == 1
@@ -85,7 +87,9 @@ def test_sine_of_whole_periods_at_band_centre(band, periods):
 
 def test_default_range():
     dt, size = 1e-4, 1000  # line spacing 10 Hz, Nyquist 5 kHz
-    centres, _ = third_octave(np.random.default_rng(0).standard_normal(size), dt)
+    centres, _ = third_octave(
+        np.random.default_rng(0).standard_normal(size), dt, window="rectangular"
+    )
     # lowest band at least 10 Hz wide is 50 Hz (11.6 Hz; 40 Hz is 9.3 Hz wide); highest band
     # below Nyquist is 4 kHz (its upper edge 4467 Hz; the 5 kHz band ends at 5623 Hz)
     assert centres[0] == 50.0
@@ -97,7 +101,7 @@ def test_narrow_band_with_a_line_by_luck_is_allowed_on_request():
     # df = 10 Hz: the 40 Hz band [35.5, 44.7) Hz is narrower than df but holds the 40 Hz line
     dt, size = 1e-4, 1000
     x = np.cos(2 * np.pi * 40.0 * dt * np.arange(size))
-    centres, levels = third_octave(x, dt, fmin=40, fmax=50)
+    centres, levels = third_octave(x, dt, fmin=40, fmax=50, window="rectangular")
     np.testing.assert_array_equal(centres, [40.0, 50.0])
     # rms 1/sqrt(2) -> -3.0103 dB; 1e-9 dB: the cosine is exactly on a line, error is rounding
     assert abs(levels[0] - 10 * np.log10(0.5)) < 1e-9
@@ -106,23 +110,27 @@ def test_narrow_band_with_a_line_by_luck_is_allowed_on_request():
 def test_band_without_a_line_is_an_error_not_a_level():
     dt, size = 1e-4, 1000  # lines at 20 and 30 Hz straddle the 25 Hz band [22.4, 28.2) Hz
     with pytest.raises(InputError, match="fmin"):
-        third_octave(np.ones(size), dt, fmin=25)
+        third_octave(np.ones(size), dt, fmin=25, window="rectangular")
 
 
 def test_band_above_nyquist_is_an_error():
     with pytest.raises(InputError, match="fmax"):
-        third_octave(np.ones(1000), 1e-4, fmax=5000)  # 5 kHz band ends above Nyquist 5 kHz
+        third_octave(
+            np.ones(1000), 1e-4, fmax=5000, window="rectangular"
+        )  # 5 kHz band ends above Nyquist 5 kHz
 
 
 def test_zero_signal_gives_minus_infinity_without_warnings():
-    _, levels = third_octave(np.zeros(1000), 1e-4)  # filterwarnings=error catches log10(0)
+    _, levels = third_octave(
+        np.zeros(1000), 1e-4, window="rectangular"
+    )  # filterwarnings=error catches log10(0)
     assert np.all(levels == -np.inf)
 
 
 def test_reference_shifts_levels():
     x = np.random.default_rng(1).standard_normal(2000)
-    _, re_one = third_octave(x, 1e-4)
-    _, re_micro = third_octave(x * 1e-6, 1e-4, reference=1e-6)
+    _, re_one = third_octave(x, 1e-4, window="rectangular")
+    _, re_micro = third_octave(x * 1e-6, 1e-4, reference=1e-6, window="rectangular")
     # same signal in other units: identical levels up to rounding of the scaling (1e-9 dB)
     np.testing.assert_allclose(re_micro, re_one, atol=1e-9)
 
@@ -145,7 +153,7 @@ def _two_sided_power_between(x, dt, low, high):
 def test_parseval_random_signals(size, dt, seed):
     x = np.random.default_rng(seed).standard_normal(size) + 0.7  # with a mean: DC is no band
     try:
-        centres, levels = third_octave(x, dt)
+        centres, levels = third_octave(x, dt, window="rectangular")
     except InputError:
         # too short for any band: only possible when no band is df wide below Nyquist
         assert size < 40
@@ -166,7 +174,7 @@ def test_band_powers_add_up_to_the_variance(size, seed):
     """A signal made of lines inside the analysed range: band powers sum to np.var(x)."""
     rng = np.random.default_rng(seed)
     dt = 1e-4
-    centres, _ = third_octave(np.zeros(size), dt)
+    centres, _ = third_octave(np.zeros(size), dt, window="rectangular")
     low, high = band_edges(band_number(centres[0]))[0], band_edges(band_number(centres[-1]))[1]
     df = 1 / (size * dt)
     k = np.arange(int(np.ceil(low / df)), int(np.ceil(high / df)))
@@ -178,7 +186,7 @@ def test_band_powers_add_up_to_the_variance(size, seed):
         * np.cos(2 * np.pi * (k * df)[:, None] * t + rng.uniform(-3, 3, k.size)[:, None]),
         axis=0,
     )
-    _, levels = third_octave(x, dt)
+    _, levels = third_octave(x, dt, window="rectangular")
     # rtol 1e-9: rounding in the sum of ~1e3 cosines and in the FFT
     np.testing.assert_allclose(np.sum(10 ** (levels / 10)), np.var(x), rtol=1e-9)
 
@@ -232,7 +240,7 @@ def test_hann_leaks_far_less_than_rectangular():
     dt, size = 1e-5, 20000
     x = np.sin(2 * np.pi * 1002.5 * dt * np.arange(size))  # 200.5 periods
     expected = 10 * np.log10(0.5)
-    rect = dict(zip(*third_octave(x, dt, fmin=100, fmax=5000)))
+    rect = dict(zip(*third_octave(x, dt, fmin=100, fmax=5000, window="rectangular")))
     hann = dict(zip(*third_octave(x, dt, fmin=100, fmax=5000, window="hann")))
     # Hann's side lobes beyond the band (+-23 lines) hold ~1e-6 of the power: 0.001 dB is ample
     assert abs(hann[1000.0] - expected) < 1e-3

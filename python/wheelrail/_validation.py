@@ -40,7 +40,9 @@ from .errors import input_error
 from .paper import TABLE1
 
 __all__ = [
+    "alias",
     "boolean",
+    "deprecated",
     "error",
     "finite_array",
     "instance",
@@ -103,6 +105,65 @@ def _warn(message: str) -> None:
         level += 1
         frame = frame.f_back
     warnings.warn(message, UserWarning, stacklevel=level)
+
+
+#: The deprecations already reported (each warns once per process; see :func:`deprecated`).
+_warned: set[str] = set()
+
+
+def _caller_level() -> int:
+    """The ``stacklevel`` of the first frame outside the package, counted from the caller."""
+    package = os.path.dirname(os.path.abspath(__file__)) + os.sep  # and its subpackages
+    level = 2
+    frame: FrameType | None = sys._getframe(2)
+    while frame is not None and os.path.abspath(frame.f_code.co_filename).startswith(package):
+        level += 1
+        frame = frame.f_back
+    return level
+
+
+def deprecated(key: str, message: str, category: type[Warning] = DeprecationWarning) -> None:
+    """Warn once per process that a spelling is deprecated (``message`` names the new one).
+
+    ``category`` is :class:`DeprecationWarning` for an old name or :class:`FutureWarning` for a
+    default that will change.  The warning is attributed to the caller's line (the first frame
+    outside the package).  ``key`` identifies the deprecation: a second use of the same key is
+    silent.
+
+    Examples
+    --------
+    >>> import warnings
+    >>> with warnings.catch_warnings(record=True) as caught:
+    ...     warnings.simplefilter("always")
+    ...     deprecated("doctest.old", "old is deprecated: use new")
+    ...     deprecated("doctest.old", "old is deprecated: use new")
+    >>> [str(w.message) for w in caught]
+    ['old is deprecated: use new']
+    """
+    if key in _warned:
+        return
+    _warned.add(key)
+    warnings.warn(message, category, stacklevel=_caller_level())
+
+
+def alias(
+    name: str, value: Any, old: str, old_value: Any, *, where: str, default: Any = None
+) -> Any:
+    """The value of a parameter that has a deprecated alias: ``value`` of ``name`` or, when only
+    the old spelling ``old`` was given (not None), ``old_value`` with a :class:`DeprecationWarning`
+    (once).  Both given is an :class:`InputError` naming ``old``; neither gives ``default``.
+
+    Examples
+    --------
+    >>> alias("density", 7850.0, "rho", None, where="f")
+    7850.0
+    """
+    if old_value is None:
+        return default if value is None else value
+    if value is not None:
+        raise _fail(old, f"is the deprecated spelling of {name}: give one of them, got both")
+    deprecated(f"{where}.{old}", f"{where}: {old}= is deprecated, use {name}= (the same quantity)")
+    return old_value
 
 
 def error(parameter: str, reason: str) -> InputError:

@@ -152,7 +152,20 @@ def _band_range(size, dt, fmin=None, fmax=None):
     return n_lo, n_hi
 
 
-def third_octave(x, dt, *, reference=1.0, fmin=None, fmax=None, window="rectangular"):
+class _DefaultWindow(str):
+    """The ``window`` of a call that gives none: ``"rectangular"`` today, with a
+    ``FutureWarning`` (the default becomes ``"hann"``)."""
+
+    def __repr__(self) -> str:
+        return "'rectangular' (becoming 'hann')"
+
+
+_DEFAULT_WINDOW = _DefaultWindow("rectangular")
+
+
+def third_octave(
+    x, dt, *, reference=1.0, fmin=None, fmax=None, window: str = _DEFAULT_WINDOW
+) -> BandLevels:
     """One-third-octave band levels of a sampled signal (the presentation of Figure 11).
 
     The power of each FFT line of ``x`` (one-sided, so that the lines add up to the mean square,
@@ -162,6 +175,11 @@ def third_octave(x, dt, *, reference=1.0, fmin=None, fmax=None, window="rectangu
     exact for a series that holds whole periods of every component (such as one period of
     :func:`wheelrail.excitation.synthesis.generate`); otherwise the usual leakage applies, and
     ``window="hann"`` is the better choice.
+
+    The default will become ``"hann"``, the window of the ensembles and sweeps
+    (:func:`wheelrail.ensemble`), so that one call means one analysis everywhere: today a call
+    without ``window`` is rectangular and warns (a ``FutureWarning``, once); pass
+    ``window="rectangular"`` to keep today's levels.
 
     Parameters
     ----------
@@ -182,7 +200,8 @@ def third_octave(x, dt, *, reference=1.0, fmin=None, fmax=None, window="rectangu
         line spacing ``1 / (N dt)`` wide up to the highest band whose upper edge is at or below
         the Nyquist frequency.
     window : {"rectangular", "hann"}, optional
-        ``"rectangular"`` (the default): the record as it is. ``"hann"``: the mean is removed,
+        ``"rectangular"`` (today's default, with a ``FutureWarning``: the default becomes
+        ``"hann"``): the record as it is. ``"hann"``: the mean is removed,
         the record is multiplied by the periodic Hann window ``w_i = sin^2(pi i / N)``, and the
         line powers are divided by ``mean(w^2) = 3/8``, so that a band's level is the mean square
         of a stationary signal in the band (power, not amplitude, normalisation). Leakage then
@@ -213,17 +232,28 @@ def third_octave(x, dt, *, reference=1.0, fmin=None, fmax=None, window="rectangu
     >>> import numpy as np
     >>> dt = 1e-5
     >>> x = 1e-6 * np.sin(2 * np.pi * 1000.0 * dt * np.arange(10000))
-    >>> centres, levels = third_octave(x, dt, reference=1e-6, fmin=800, fmax=1250)
+    >>> centres, levels = third_octave(
+    ...     x, dt, reference=1e-6, fmin=800, fmax=1250, window="rectangular")
     >>> centres.tolist(), np.round(levels, 2).tolist()[1]
     ([800.0, 1000.0, 1250.0], -3.01)
     """
     x = validation.finite_array("x", x, ndim=1, min_size=2)
     dt = validation.positive("dt", dt)
     reference = validation.positive("reference", reference)
+    default = window is _DEFAULT_WINDOW
+    if default:
+        window = "rectangular"  # a plain str from here on
     validation.one_of("window", window, WINDOWS)
     size = x.size
     df = 1.0 / (size * dt)
     n_lo, n_hi = _band_range(size, dt, fmin, fmax)
+    if default:  # after the checks: a bad argument is named first
+        validation.deprecated(
+            "third_octave.window",
+            "third_octave: the default window becomes 'hann' (as the ensembles'); pass "
+            "window='rectangular' to keep today's levels, or window='hann'",
+            FutureWarning,
+        )
 
     if window == "hann":
         # periodic (DFT-even) Hann window; dividing by mean(w^2) keeps the mean square of a

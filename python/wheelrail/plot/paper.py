@@ -96,7 +96,7 @@ def roughness_figure(out_dir: str, repro, spectrum: RoughnessSpectrum) -> str:
     n_period = period_samples(5.0, dt)
     # one whole period (0.2 s) of the same realisation: the band levels come back exactly
     whole = generate(spectrum, dt, n_period * dt, speed=p["speed"], seed=p["seed"])[:n_period]
-    c, lev = third_octave(whole, dt, reference=1e-6, fmin=50, fmax=5000)
+    c, lev = third_octave(whole, dt, reference=1e-6, fmin=50, fmax=5000, window="rectangular")
     ax.plot(c, lev, "x", color="k", ms=7, label="generated series, one whole period (0.2 s)")
     part = r[int(round(p["settle"] / dt)) :]
     try:

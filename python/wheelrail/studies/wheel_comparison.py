@@ -19,6 +19,7 @@ from typing import Any
 import numpy as np
 
 from .. import _validation as validation
+from .._core import SimulationError
 from ..excitation.roughness import RoughnessSpectrum
 from ..paper import SPEED
 from ..simulation import _checks
@@ -164,9 +165,10 @@ def compare_wheels(
 
     Raises
     ------
-    RuntimeError
-        If a flexible run is bit-identical to the rigid one: the kernel did not integrate the
-        wheel's modes, and a "no change" would be wrong.
+    SimulationError
+        (a ``RuntimeError``) if a flexible run is bit-identical to the rigid one: the kernel did
+        not integrate the wheel's modes, and a "no change" would be wrong; or if the two runs
+        did not get the same roughness series.
     """
     modes = wheel_920() if modes is None else validation.instance("modes", modes, WheelModes)
     rigid_wheel = _checks.wheel(wheel).replace(modes=None, rotation=False)
@@ -179,13 +181,13 @@ def compare_wheels(
         progress=progress, wheel=rigid_wheel.replace(modes=modes, rotation=rotation), **common
     )
     if not np.array_equal(r_rigid, r_flex):  # run_cases draws the series from the seed
-        raise RuntimeError("the two runs did not get the same roughness series")
+        raise SimulationError("the two runs did not get the same roughness series")
     if all(
         np.array_equal(rigid[k].series("lateral_force"), flexible[k].series("lateral_force"))
         and np.array_equal(rigid[k].series("vertical_force"), flexible[k].series("vertical_force"))
         for k in rigid
     ):
-        raise RuntimeError(
+        raise SimulationError(
             "the flexible-wheel runs are bit-identical to the rigid ones: this kernel does not "
             "integrate Wheel.modes"
         )

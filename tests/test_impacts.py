@@ -91,7 +91,7 @@ def test_low_speed_uses_a_smaller_step_and_still_runs():
 
 
 def test_table_csv_and_pandas(tmp_path):
-    study = impact_study(FLAT, parse_speeds("40,80"), dt=2e-6)
+    study = impact_study(FLAT, parse_speeds("40,80km/h"), dt=2e-6)
     path = tmp_path / "t.csv"
     study.to_csv(path)
     lines = [x for x in path.read_text().splitlines() if not x.startswith("#")]
@@ -129,7 +129,7 @@ def test_defect_must_be_a_profile():
 
 
 def test_parse_speeds():
-    assert len(parse_speeds("10:200:10")) == 20
+    assert len(parse_speeds("10:200:10km/h")) == 20
     with pytest.raises(InputError, match=r"^speeds: "):
         parse_speeds("10:5:1")
     with pytest.raises(InputError, match=r"^speeds: "):
@@ -138,7 +138,7 @@ def test_parse_speeds():
 
 def test_cli_writes_the_table_and_figures(tmp_path, capsys):
     out = tmp_path / "impact"
-    code = main(["impact", "--flat", "0.05", "--speeds", "30:90:30", "--dt", "2e-6",
+    code = main(["impact", "--flat", "0.05", "--speeds", "30:90:30km/h", "--dt", "2e-6",
                  "--out", str(out)])  # fmt: skip
     assert code == 0
     for name in ("impact_study.csv", "impact_peaks.png", "impact_histories.png", "summary.txt"):

@@ -1,4 +1,4 @@
-"""The ``wheelrail`` command line: ``reproduce``, ``simulate``, ``ensemble``, ``impact``, ``sweep``.
+"""The ``wheelrail`` commands and :func:`main`, the console script's entry point.
 
 ``wheelrail reproduce --out DIR`` runs the paper's section 5 cases and writes figures, results and
 the findings table (:mod:`wheelrail.studies.reproduction`); ``wheelrail simulate`` runs one case;
@@ -28,7 +28,9 @@ from ._options import (
     _output_directory,
     _read_file,
     _read_spectrum,
+    _to_m_s,
     model_from_args,
+    parse_speed_list,
     parse_speeds,
 )
 from ._parser import build_parser
@@ -220,7 +222,11 @@ def _cmd_sweep(args) -> int:
     for key, text in getattr(args, "axes", None) or []:
         if key in grid:
             raise validation.error(key, f"given twice as an axis, got {text!r}")
-        values = parse_axis(key, text)
+        if key == "speed":  # the one axis with a unit: m/s, or a suffix
+            number, unit = parse_speed_list(key, text)
+            values = [float(v) for v in _to_m_s(np.array(parse_axis(key, number)), unit, "m/s")]
+        else:
+            values = parse_axis(key, text)
         if len(values) > 1:
             grid[key] = values
         elif key.startswith(("wheel.", "contact.")):  # one value: fixed

@@ -1,17 +1,12 @@
-"""The ``wheelrail`` command line: ``reproduce``, ``simulate``, ``ensemble``, ``impact``, ``sweep``.
+"""The options the ``wheelrail`` commands share and how they are read back.
 
-``wheelrail reproduce --out DIR`` runs the paper's section 5 cases and writes figures, results and
-the findings table (:mod:`wheelrail.studies.reproduction`); ``wheelrail simulate`` runs one case;
-``wheelrail
-ensemble`` runs a Monte Carlo ensemble (:func:`wheelrail.ensemble`); ``wheelrail impact`` runs one
-defect at many speeds (:func:`wheelrail.impact_study`); ``wheelrail sweep`` runs ensembles over a
-grid of model parameters (:func:`wheelrail.sweep`). They share one set of model options, built
-by :func:`add_model_options` and read back by :func:`model_from_args` (the same names, defaults and
-checks everywhere; ``reproduce`` takes the speed, wheel, contact and track options, its offsets,
-loads and lateral switch being the paper's cases; ``impact`` takes everything but the speed, which
-it sweeps). Bad arguments end with a message naming the parameter and exit code 2, never a
-traceback; a numerical failure (:class:`wheelrail.SimulationError`) exits with 1. Commands show
-progress on stderr (``--quiet`` silences it); the library functions they call are silent.
+:func:`add_model_options` adds the model options of every command (the operating point, one
+option per :class:`~wheelrail.Wheel` and :class:`~wheelrail.Contact` field, the track) and
+:func:`model_from_args` reads them back as the keyword arguments of :func:`wheelrail.simulate`
+(the same names, defaults and checks as the library).  Speeds are m/s everywhere, or carry a unit
+suffix (``38.9``, ``38.9m/s``, ``140km/h``; :func:`parse_speed`, :func:`parse_speeds`); the one
+exception, ``impact --speeds`` without a unit, is km/h with a ``FutureWarning``.  The file readers
+here rename a reader's ``path`` error to the option typed.
 """
 
 from __future__ import annotations
@@ -33,7 +28,20 @@ from ..track.model import REALISATIONS
 from ..wheel.modes import WheelModes
 from ..wheel.parameters import Wheel
 
-__all__ = ["add_model_options", "model_from_args", "parse_speeds"]
+__all__ = [
+    "SPEED_UNITS",
+    "add_model_options",
+    "model_from_args",
+    "parse_speed",
+    "parse_speed_list",
+    "parse_speeds",
+    "split_speed_unit",
+]
+
+#: The units a speed on the command line may carry, as a suffix (``38.9``, ``38.9m/s``,
+#: ``140km/h``): each unit's conversion to m/s, applied as a division (``v / 3.6``, the package's
+#: km/h convention everywhere).
+SPEED_UNITS: dict[str, float] = {"m/s": 1.0, "km/h": 3.6}
 
 #: Help for each Wheel / Contact field on the command line (option = field with "-" for "_").
 _WHEEL_HELP = {
@@ -94,6 +102,72 @@ def _pair(text: str) -> tuple[float, float]:
         raise argparse.ArgumentTypeError(f"expected two numbers A,B, got {text!r}")
     a, b = (_number(p) for p in parts)
     return a, b
+
+
+def split_speed_unit(text: str) -> tuple[str, str | None]:
+    """``(number text, unit)`` of a speed with an optional unit suffix (a key of
+    :data:`SPEED_UNITS`; None for a bare number).
+
+    Examples
+    --------
+    >>> split_speed_unit("140km/h"), split_speed_unit("38.9 m/s"), split_speed_unit("38.9")
+    (('140', 'km/h'), ('38.9', 'm/s'), ('38.9', None))
+    """
+    t = str(text).strip()
+    for unit in SPEED_UNITS:
+        if t.lower().endswith(unit):
+            return t[: -len(unit)].strip(), unit
+    return t, None
+
+
+def _to_m_s(values, unit: str | None, default: str):
+    """Speeds in ``unit`` (None: ``default``) as m/s; m/s values are returned as they are."""
+    factor = SPEED_UNITS[default if unit is None else unit]
+    return values if factor == 1.0 else values / factor
+
+
+def parse_speed(text: str, *, default_unit: str = "m/s") -> float:
+    """One speed in m/s from ``38.9``, ``38.9m/s`` or ``140km/h`` (a bare number is in
+    ``default_unit``); ``argparse.ArgumentTypeError`` otherwise (the parser names the option).
+
+    Examples
+    --------
+    >>> parse_speed("38.9"), parse_speed("38.9m/s"), round(parse_speed("140km/h"), 4)
+    (38.9, 38.9, 38.8889)
+    """
+    number, unit = split_speed_unit(text)
+    value = _number(number) if number else None
+    if value is None:
+        raise argparse.ArgumentTypeError(
+            f"expected a speed such as 38.9, 38.9m/s or 140km/h, got {text!r}"
+        )
+    return float(_to_m_s(value, unit, default_unit))
+
+
+def parse_speed_list(name: str, text: str, *, default_unit: str = "m/s"):
+    """``(text without its unit, unit or None)`` of a list or range of speeds (``10:200:10km/h``,
+    ``50km/h,120km/h``: one unit, after the last number or after each); an InputError naming
+    ``name`` for mixed units.
+
+    Examples
+    --------
+    >>> parse_speed_list("speeds", "50km/h,120km/h"), parse_speed_list("speed", "30:40:5")
+    (('50,120', 'km/h'), ('30:40:5', None))
+    """
+    text = str(text).strip()
+    separator = ":" if ":" in text else ","
+    parts = [split_speed_unit(p) for p in text.split(separator)]
+    units = {u for _, u in parts if u is not None}
+    if len(units) > 1 or (units and parts[-1][1] is None):
+        raise validation.error(
+            name, f"expected one unit (m/s or km/h) for every speed, after the last, got {text!r}"
+        )
+    return separator.join(n for n, _ in parts), (units.pop() if units else None)
+
+
+def _speed(text: str) -> float:
+    """``--speed``: m/s, or any unit of :data:`SPEED_UNITS` as a suffix."""
+    return parse_speed(text)
 
 
 def _on_off(text: str) -> bool:
@@ -209,9 +283,10 @@ def add_model_options(
         )  # fmt: skip
     if speed:
         g.add_argument(
-        "--speed", **number, default=SPEED,
-        help=f"V, train speed, m/s (default: {SPEED:.2f} = 140 km/h; at most the rail speed "
-        f"record, {validation.MAX_SPEED:.1f}); shifts the roughness bands too{sweeps}",
+        "--speed", **({"action": _Axis} if axes else {"type": _speed}), default=SPEED,
+        help=f"V, train speed, m/s, or with a unit: 38.9m/s, 140km/h (default: {SPEED:.2f} = "
+        f"140 km/h; at most the rail speed record, {validation.MAX_SPEED:.1f} m/s); shifts the "
+        f"roughness bands too{sweeps}",
     )  # fmt: skip
     w = p.add_argument_group("wheel")
     for f in fields(Wheel):
@@ -369,16 +444,21 @@ def _read_spectrum(path):
 
 # ------------------------------------------------------------------------------------ command line
 def parse_speeds(text):
-    """Speeds in km/h from ``START:STOP:STEP`` (inclusive) or a comma list; returns m/s.
+    """Speeds from ``START:STOP:STEP`` (inclusive) or a comma list; returns m/s.
+
+    A unit suffix says the unit (``10:200:10km/h``, ``3:50:1m/s``, ``50km/h,120km/h``).  A bare
+    list is in km/h, with a ``FutureWarning`` (once): its unit becomes m/s, the unit of every
+    other speed of the command line; write ``km/h`` to keep today's meaning.
 
     Examples
     --------
-    >>> np.round(parse_speeds("10:200:10") * 3.6, 6).tolist()[:3], len(parse_speeds("10:200:10"))
+    >>> kmh = parse_speeds("10:200:10km/h")
+    >>> np.round(kmh * 3.6, 6).tolist()[:3], len(kmh)
     ([10.0, 20.0, 30.0], 20)
-    >>> np.round(parse_speeds("50,120") * 3.6, 6).tolist()
-    [50.0, 120.0]
+    >>> np.round(parse_speeds("50,120km/h") * 3.6, 6).tolist(), parse_speeds("5,10m/s").tolist()
+    ([50.0, 120.0], [5.0, 10.0])
     """
-    text = str(text).strip()
+    text, unit = parse_speed_list("speeds", text)
     try:
         if ":" in text:
             parts = [float(p) for p in text.split(":")]
@@ -390,11 +470,20 @@ def parse_speeds(text):
                     "speeds", f"START:STOP:STEP needs STEP > 0 and STOP >= START, got {text!r}"
                 )
             count = int(math.floor((stop - start) / inc + 1e-9)) + 1
-            kmh = start + inc * np.arange(count)
+            values = start + inc * np.arange(count)
         else:
-            kmh = np.array([float(p) for p in text.split(",")])
+            values = np.array([float(p) for p in text.split(",")])
     except ValueError:
         raise validation.error(
-            "speeds", f"expected START:STOP:STEP or a comma list in km/h, got {text!r}"
+            "speeds",
+            f"expected START:STOP:STEP or a comma list, with a unit (m/s or km/h), got {text!r}",
         ) from None
-    return _speeds(kmh / 3.6)
+    speeds = _speeds(_to_m_s(values, unit, "km/h"))
+    if unit is None:  # after the checks: a bad list is named first
+        validation.deprecated(
+            "cli.impact.speeds",
+            "--speeds: a bare number is read as km/h today and will be read as m/s (the unit of "
+            "every other speed option); write the unit, e.g. --speeds 10:200:10km/h",
+            FutureWarning,
+        )
+    return speeds

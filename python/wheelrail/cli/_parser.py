@@ -1,17 +1,7 @@
-"""The ``wheelrail`` command line: ``reproduce``, ``simulate``, ``ensemble``, ``impact``, ``sweep``.
-
-``wheelrail reproduce --out DIR`` runs the paper's section 5 cases and writes figures, results and
-the findings table (:mod:`wheelrail.studies.reproduction`); ``wheelrail simulate`` runs one case;
-``wheelrail
-ensemble`` runs a Monte Carlo ensemble (:func:`wheelrail.ensemble`); ``wheelrail impact`` runs one
-defect at many speeds (:func:`wheelrail.impact_study`); ``wheelrail sweep`` runs ensembles over a
-grid of model parameters (:func:`wheelrail.sweep`). They share one set of model options, built
-by :func:`add_model_options` and read back by :func:`model_from_args` (the same names, defaults and
-checks everywhere; ``reproduce`` takes the speed, wheel, contact and track options, its offsets,
-loads and lateral switch being the paper's cases; ``impact`` takes everything but the speed, which
-it sweeps). Bad arguments end with a message naming the parameter and exit code 2, never a
-traceback; a numerical failure (:class:`wheelrail.SimulationError`) exits with 1. Commands show
-progress on stderr (``--quiet`` silences it); the library functions they call are silent.
+"""The argument parser of the ``wheelrail`` command: its subcommands ``reproduce``,
+``simulate``, ``ensemble``, ``impact`` and ``sweep``, each with its own options beside the shared
+model options of :mod:`wheelrail.cli._options`.  Abbreviated options are refused (a prefix that
+matches one option today could match another tomorrow).
 """
 
 from __future__ import annotations
@@ -176,8 +166,9 @@ def build_parser() -> argparse.ArgumentParser:
     )  # fmt: skip
     r = imp.add_argument_group("run")
     r.add_argument(
-        "--speeds", default="10:200:10",
-        help="km/h: START:STOP:STEP (inclusive) or a comma list (default: 10:200:10)",
+        "--speeds", default="10:200:10km/h",
+        help="START:STOP:STEP (inclusive) or a comma list, with its unit: 10:200:10km/h, "
+        "3:50:1m/s (default: 10:200:10km/h; a bare list is km/h today, m/s in future)",
     )  # fmt: skip
     r.add_argument("--dt", type=_number, default=1e-6, help="time step, s (default: 1e-6)")
     r.add_argument("--workers", type=_count, default=None, help="threads (default: all cores)")

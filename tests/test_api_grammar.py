@@ -126,3 +126,80 @@ def test_sweep_speed_axis_units():
     assert parse_speed_list("speed", "30,40") == ("30,40", None)
     with pytest.raises(InputError, match="^speed: "):
         parse_speed_list("speed", "30m/s,40km/h")
+
+
+# ------------------------------------------------------------------ one name per quantity
+PLATE = [(0.1, 0.0), (0.45, 0.0), (0.45, 0.02), (0.1, 0.02)]
+PLATE_RUN = dict(contact=(0.45, 0.01), clamped_radius=0.1, harmonics=[2], fmax=1000.0)
+
+
+@pytest.mark.parametrize(
+    ("old", "new"),
+    [
+        ({"E": 2.0e11}, {"youngs_modulus": 2.0e11}),
+        ({"nu": 0.28}, {"poisson_ratio": 0.28}),
+        ({"rho": 7800.0}, {"density": 7800.0}),
+    ],
+)
+def test_fe_short_material_names_warn_once_and_agree(old, new):
+    pytest.importorskip("skfem")
+    from wheelrail.wheel import fe
+
+    name = next(iter(old))
+    got = _warns_once(
+        DeprecationWarning,
+        lambda: fe.modes(PLATE, mesh_size=0.02, **PLATE_RUN, **old),
+        f"{name}= is deprecated, use {next(iter(new))}=",
+    )
+    want = fe.modes(PLATE, mesh_size=0.02, **PLATE_RUN, **new)
+    # ARPACK starts from a random vector: equal to rounding, not bit for bit, run to run
+    np.testing.assert_allclose(got.frequencies, want.frequencies, rtol=1e-12)
+    np.testing.assert_allclose(got.modal_mass, want.modal_mass, rtol=1e-9)
+    validation._warned.clear()
+    with pytest.warns(DeprecationWarning):
+        a = fe.analyse(PLATE, mesh_size=0.02, **PLATE_RUN, **old)
+    np.testing.assert_allclose(a.modes.frequencies, want.frequencies, rtol=1e-12)
+
+
+def test_fe_both_material_spellings_is_an_input_error():
+    pytest.importorskip("skfem")
+    from wheelrail.wheel import fe
+
+    with pytest.raises(InputError, match="^E: .*give one"):
+        fe.modes(PLATE, mesh_size=0.02, **PLATE_RUN, youngs_modulus=2e11, E=2e11)
+    with pytest.warns(DeprecationWarning), pytest.raises(InputError, match="^nu: "):
+        fe.modes(PLATE, mesh_size=0.02, **PLATE_RUN, nu=0.5)
+
+
+def test_wheel_radius_is_a_wheel_field():
+    assert wr.Wheel().radius == wr.Contact().wheel_radius == 0.46
+    with pytest.raises(InputError, match="^wheel.radius: "):
+        wr.Wheel(radius=-1.0)
+    with pytest.raises(InputError, match="^wheel.radius: .*modes"):
+        wr.Wheel(modes=wr.wheel_920(), radius=0.5)
+
+
+def test_wheel_radius_and_contact_wheel_radius_agree_or_fail():
+    hertz = wr.Contact(creep_law="hertz")
+    r = 2e-6 * np.sin(2 * np.pi * 900 * np.arange(3000) * 2e-6)
+    by_wheel = wr.simulate(r, 2e-6, wheel=wr.Wheel(radius=0.4), contact=hertz)
+    by_contact = wr.simulate(r, 2e-6, contact=hertz.replace(wheel_radius=0.4))
+    np.testing.assert_array_equal(by_wheel.lateral_force, by_contact.lateral_force)
+    assert by_wheel.contact.wheel_radius == 0.4
+    paper = wr.simulate(r, 2e-6, contact=hertz)
+    assert not np.array_equal(paper.lateral_force, by_wheel.lateral_force)
+    same = wr.simulate(r, 2e-6, wheel=wr.Wheel(radius=0.4), contact=hertz.replace(wheel_radius=0.4))
+    np.testing.assert_array_equal(same.lateral_force, by_wheel.lateral_force)
+    with pytest.raises(InputError, match="^wheel.radius: .*contact.wheel_radius"):
+        wr.simulate(r, 2e-6, wheel=wr.Wheel(radius=0.4), contact=hertz.replace(wheel_radius=0.5))
+
+
+def test_impact_study_takes_the_wheel_radius_from_the_wheel():
+    dip = wr.excitation.defects.dip(1e-4, 0.05)
+    study = wr.impact_study(dip, [20.0], dt=4e-6, wheel=wr.Wheel(radius=0.4))
+    want = wr.impact_study(dip, [20.0], dt=4e-6, wheel_radius=0.4, wheel=wr.Wheel(radius=0.4))
+    np.testing.assert_array_equal(study.input.z, want.input.z)
+    other = wr.impact_study(dip, [20.0], dt=4e-6)
+    assert not np.array_equal(study.input.z, other.input.z)
+    with pytest.raises(InputError, match="^wheel_radius: .*wheel.radius"):
+        wr.impact_study(dip, [20.0], dt=4e-6, wheel_radius=0.3, wheel=wr.Wheel(radius=0.4))

@@ -17,6 +17,7 @@ wheelfe = pytest.importorskip("wheelrail.wheel.fe", exc_type=ImportError)
 section_920 = pytest.importorskip("wheelrail.wheel.section_920", exc_type=ImportError)
 
 STEEL = {"E": 2.1e11, "nu": 0.3, "rho": 7850.0}
+MATERIAL = {"youngs_modulus": STEEL["E"], "poisson_ratio": STEEL["nu"], "density": STEEL["rho"]}
 A, B, H = 0.1, 0.45, 0.005  # the annular plate: inner (clamped) and outer (free) radius, thickness
 PLATE = [(A, 0.0), (B, 0.0), (B, H), (A, H)]
 HARMONICS = range(0, 7)
@@ -98,7 +99,7 @@ def plate_runs():
             harmonics=HARMONICS,
             fmax=FMAX,
             mesh_size=h,
-            **STEEL,
+            **MATERIAL,
         )
         for h in (0.01, 0.005, 0.0025)
     }
@@ -222,11 +223,11 @@ GOOD = dict(contact=(B, 0.5 * H), clamped_radius=A, harmonics=[2], fmax=800.0, m
         ({"outline": [(A, 0.0), (B, 0.0), (0.3, 0.0), (0.3, H), (A, H)]}, "outline"),  # spike
         ({"outline": [(0.0, 0.0), (B, 0.0), (B, H), (0.0, H)]}, "outline"),  # on the axis
         ({"outline": [(A, 0.0), (B, 0.0), (B, float("nan")), (A, H)]}, "outline"),
-        ({"E": -2.1e11}, "E"),
-        ({"E": 0.0}, "E"),
-        ({"nu": 0.5}, "nu"),
-        ({"nu": -1.0}, "nu"),
-        ({"rho": 0.0}, "rho"),
+        ({"youngs_modulus": -2.1e11}, "youngs_modulus"),
+        ({"youngs_modulus": 0.0}, "youngs_modulus"),
+        ({"poisson_ratio": 0.5}, "poisson_ratio"),
+        ({"poisson_ratio": -1.0}, "poisson_ratio"),
+        ({"density": 0.0}, "density"),
         ({"contact": (0.3, 0.0025)}, "contact"),  # inside the section, not on its boundary
         ({"contact": (0.6, 0.0)}, "contact"),
         ({"contact": "tread"}, "contact"),
@@ -346,7 +347,7 @@ def test_free_plate_drops_rigid_body_modes_and_matches_kirchhoff():
     # translation and tilt) have zero frequency and are dropped; its elastic bending modes are
     # those of a free-free annular plate (Kirchhoff, free conditions at both edges).
     run = wheelfe.analyse(
-        PLATE, contact=(B, 0.5 * H), harmonics=[0, 1, 2, 3], fmax=FMAX, mesh_size=0.005, **STEEL
+        PLATE, contact=(B, 0.5 * H), harmonics=[0, 1, 2, 3], fmax=FMAX, mesh_size=0.005, **MATERIAL
     )
     assert run.modes.frequencies.min() > 1.0
     for n in (0, 1, 2, 3):

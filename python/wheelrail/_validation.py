@@ -289,7 +289,7 @@ def instance(name: str, value: Any, cls: type) -> Any:
     --------
     >>> from wheelrail import Wheel
     >>> instance("wheel", Wheel(), Wheel)
-    Wheel(vertical_mass=595.0, lateral_mass=865.0, modes=None, rotation=False)
+    Wheel(vertical_mass=595.0, lateral_mass=865.0, modes=None, rotation=False, radius=0.46)
     """
     if not isinstance(value, cls):
         module = cls.__module__.split(".")[0]

@@ -20,9 +20,9 @@ from .._validation import (
 )
 from ..contact import CREEP_LAWS, Contact
 from ..track.discrete import DiscreteTrack
-from ..wheel.parameters import Wheel
+from ..wheel.parameters import DEFAULT_RADIUS, Wheel
 
-__all__ = ["contact", "model", "track", "wheel"]
+__all__ = ["contact", "model", "radius", "track", "wheel"]
 
 
 def wheel(value: Any):
@@ -30,6 +30,7 @@ def wheel(value: Any):
     w = Wheel() if value is None else instance("wheel", value, Wheel)
     positive("wheel.vertical_mass", w.vertical_mass)
     positive("wheel.lateral_mass", w.lateral_mass)
+    positive("wheel.radius", w.radius)
     return w
 
 
@@ -47,6 +48,29 @@ def contact(value: Any):
     positive("contact.creep_coefficient", c.creep_coefficient)
     positive("contact.wheel_radius", c.wheel_radius)
     return c
+
+
+def radius(w: Wheel, c: Contact) -> Contact:
+    """The contact with the wheel's radius: :attr:`Wheel.radius` is the one spelling, and
+    :attr:`Contact.wheel_radius` still works; set away from the paper's 0.46 m in both, they must
+    agree (an InputError naming ``wheel.radius``).
+
+    Examples
+    --------
+    >>> radius(Wheel(radius=0.5), Contact()).wheel_radius
+    0.5
+    >>> radius(Wheel(), Contact(wheel_radius=0.4)).wheel_radius
+    0.4
+    """
+    if w.radius == DEFAULT_RADIUS or w.radius == c.wheel_radius:
+        return c
+    if c.wheel_radius != DEFAULT_RADIUS:
+        raise _fail(
+            "wheel.radius",
+            f"disagrees with contact.wheel_radius = {c.wheel_radius} m (the same radius, "
+            f"Wheel.radius its one spelling): give one, got {w.radius} m",
+        )
+    return c.replace(wheel_radius=float(w.radius))
 
 
 def track(value: Any, default, cls: type):
@@ -82,7 +106,7 @@ def model(load_, offset_, speed_, lateral, track_, wheel_, contact_, *, default_
     >>> offset, wheel.vertical_mass, track.realisation
     (0.03, 595.0, 'modal')
     """
-    return (
+    checked = (
         load(load_),
         offset(offset_),
         speed(speed_),
@@ -91,3 +115,4 @@ def model(load_, offset_, speed_, lateral, track_, wheel_, contact_, *, default_
         wheel(wheel_),
         contact(contact_),
     )
+    return (*checked[:6], radius(checked[5], checked[6]))

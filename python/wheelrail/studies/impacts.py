@@ -299,6 +299,24 @@ def _step_rule(dt, speed, load, offset, options):
     return min(dt, STEP_FRACTION * limit)
 
 
+def _wheel_radius(wheel_radius, wheel):
+    """``wheel_radius``, or the radius set on ``wheel=`` (:attr:`wheelrail.Wheel.radius`, away
+    from the paper's 0.46 m); both set must agree (an InputError naming ``wheel_radius``)."""
+    from ..wheel.parameters import DEFAULT_RADIUS, Wheel
+
+    if not isinstance(wheel, Wheel) or wheel.radius == DEFAULT_RADIUS:
+        return wheel_radius
+    if wheel_radius is None:
+        return wheel.radius
+    if validation.real("wheel_radius", wheel_radius) != wheel.radius:
+        raise validation.error(
+            "wheel_radius",
+            f"disagrees with wheel.radius = {wheel.radius} m (the same radius): give one, got "
+            f"{wheel_radius!r} m",
+        )
+    return wheel_radius
+
+
 def _series(profile, speed, dt, lead, tail):
     first, last = _changes(profile)
     start = lead - first / speed  # the first change arrives at t = lead
@@ -340,8 +358,9 @@ def impact_study(
     wheel_radius : float, optional
         R, m, of the rolling circle for the trajectory.  Default: a wheel defect's own radius,
         ``defect.period / (2 pi)`` (a flat made with ``wheel_radius=0.3`` rolls on R = 0.3 m);
-        for a rail defect the paper's 0.46 m.  A value that contradicts a wheel defect's period
-        is refused.
+        else the radius of ``wheel=`` (:attr:`wheelrail.Wheel.radius`, where set; both given
+        must agree); for a rail defect the paper's 0.46 m.  A value that contradicts a wheel
+        defect's period is refused.
     trajectory : bool
         True (default): drive the contact with ``defect.trajectory(wheel_radius)``.
     dt : float
@@ -399,6 +418,7 @@ def impact_study(
             f"got {unknown[0]}={simulate_options[unknown[0]]!r}",
         )
     own = None if defect.period is None else defect.period / (2.0 * np.pi)
+    wheel_radius = _wheel_radius(wheel_radius, simulate_options.get("wheel"))
     if wheel_radius is None:
         wheel_radius = DEFAULT_WHEEL_RADIUS if own is None else own
     wheel_radius = validation.positive("wheel_radius", wheel_radius)

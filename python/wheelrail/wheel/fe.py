@@ -69,6 +69,7 @@ import numpy as np
 import scipy.sparse as sp
 from scipy.sparse.linalg import eigsh
 
+from .. import _validation as validation
 from ._mesh import (
     _MAX_TRIANGLES,
     _STEEL,
@@ -303,19 +304,55 @@ def _sign_changes(values: np.ndarray) -> int:
     return int(np.count_nonzero(s[1:] != s[:-1]))
 
 
+#: The material's parameters: (name, the deprecated short spelling, the unit, steel's value).
+_MATERIAL = (
+    ("youngs_modulus", "E", "Pa", _STEEL[0]),
+    ("poisson_ratio", "nu", "", _STEEL[1]),
+    ("density", "rho", "kg/m^3", _STEEL[2]),
+)
+
+
+def _material(youngs_modulus, poisson_ratio, density, E, nu, rho) -> tuple[float, float, float]:
+    """The checked (E, nu, rho) from the descriptive names or their deprecated short spellings
+    ``E``, ``nu``, ``rho`` (a :class:`DeprecationWarning`, once; both spellings given is an error
+    naming the short one).  An error names the spelling given."""
+    out = []
+    for (name, old, _, steel), value, old_value in zip(
+        _MATERIAL, (youngs_modulus, poisson_ratio, density), (E, nu, rho)
+    ):
+        given = None if isinstance(value, float) and value == steel else value
+        value = validation.alias(name, given, old, old_value, where="wheel.fe", default=steel)
+        out.append(_real(old if old_value is not None else name, value))
+    e, n, r = out
+    e_name, n_name, r_name = (
+        old if old_value is not None else name
+        for (name, old, _, _), old_value in zip(_MATERIAL, (E, nu, rho))
+    )
+    if e <= 0.0:
+        raise _fail(e_name, f"must be positive, got {e} Pa")
+    if not -1.0 < n < 0.5:
+        raise _fail(n_name, f"must be in (-1, 0.5) (a stable isotropic solid), got {n}")
+    if r <= 0.0:
+        raise _fail(r_name, f"must be positive, got {r} kg/m^3")
+    return e, n, r
+
+
 def analyse(
     outline,
     *,
     contact,
-    E: float = _STEEL[0],
-    nu: float = _STEEL[1],
-    rho: float = _STEEL[2],
+    youngs_modulus: float = _STEEL[0],
+    poisson_ratio: float = _STEEL[1],
+    density: float = _STEEL[2],
     harmonics=range(0, 11),
     fmax: float = 6000.0,
     mesh_size: float | None = None,
     clamped_radius: float | None = None,
     contact_angle: float = 0.0,
     damping=DEFAULT_DAMPING,
+    E: float | None = None,
+    nu: float | None = None,
+    rho: float | None = None,
 ) -> WheelFE:
     """The modes of an axisymmetric wheel, with their character and mesh (see :func:`modes`).
 
@@ -332,13 +369,7 @@ def analyse(
     (163, 2)
     """
     poly = _check_outline(outline)
-    E, nu, rho = _real("E", E), _real("nu", nu), _real("rho", rho)
-    if E <= 0.0:
-        raise _fail("E", f"must be positive, got {E} Pa")
-    if not -1.0 < nu < 0.5:
-        raise _fail("nu", f"must be in (-1, 0.5) (a stable isotropic solid), got {nu}")
-    if rho <= 0.0:
-        raise _fail("rho", f"must be positive, got {rho} kg/m^3")
+    E, nu, rho = _material(youngs_modulus, poisson_ratio, density, E, nu, rho)
     fmax = _real("fmax", fmax)
     if fmax <= 0.0:
         raise _fail("fmax", f"must be positive, got {fmax} Hz")
@@ -493,15 +524,18 @@ def modes(
     outline,
     *,
     contact,
-    E: float = _STEEL[0],
-    nu: float = _STEEL[1],
-    rho: float = _STEEL[2],
+    youngs_modulus: float = _STEEL[0],
+    poisson_ratio: float = _STEEL[1],
+    density: float = _STEEL[2],
     harmonics=range(0, 11),
     fmax: float = 6000.0,
     mesh_size: float | None = None,
     clamped_radius: float | None = None,
     contact_angle: float = 0.0,
     damping=DEFAULT_DAMPING,
+    E: float | None = None,
+    nu: float | None = None,
+    rho: float | None = None,
 ) -> WheelModes:
     """The modes of an axisymmetric wheel at its contact point, from its cross-section.
 
@@ -514,9 +548,9 @@ def modes(
     contact : (float, float)
         (r_c, z_c), the rolling-circle point on the tread where the shapes are read, m; on the
         outline's boundary.  r_c is the rolling radius (``WheelModes.radius``).
-    E, nu, rho : float
-        Young's modulus (Pa, > 0), Poisson's ratio (in (-1, 0.5)), density (kg/m^3, > 0); steel by
-        default.
+    youngs_modulus, poisson_ratio, density : float
+        Young's modulus E (Pa, > 0), Poisson's ratio nu (in (-1, 0.5)), density rho (kg/m^3,
+        > 0); steel by default.  The names of :class:`wheelrail.Contact`'s constants.
     harmonics : iterable of int
         The numbers of nodal diameters n to solve (default 0-10).
     fmax : float
@@ -534,6 +568,9 @@ def modes(
     damping : float or (float, float, float)
         The modal damping ratio of every mode, or (zeta for n = 0, for n = 1, for n >= 2); default
         :data:`DEFAULT_DAMPING`.
+    E, nu, rho : float, optional
+        Deprecated spellings of ``youngs_modulus``, ``poisson_ratio`` and ``density`` (a
+        ``DeprecationWarning``; the same results).
 
     Returns
     -------
@@ -546,7 +583,8 @@ def modes(
     ------
     InputError
         Naming the parameter: an outline that is not a simple counter-clockwise polygon with r > 0,
-        a contact point off its boundary, E <= 0, nu outside (-1, 0.5), rho <= 0, fmax <= 0, a bad
+        a contact point off its boundary, E <= 0, nu outside (-1, 0.5), rho <= 0 (named as given:
+        ``youngs_modulus`` or ``E``, ...), fmax <= 0, a bad
         mesh size, clamp radius, contact angle, harmonic or damping ratio.
 
     Examples
@@ -562,12 +600,15 @@ def modes(
     >>> round(float(m.frequencies[0]))
     163
     """
+    youngs_modulus, poisson_ratio, density = _material(
+        youngs_modulus, poisson_ratio, density, E, nu, rho
+    )
     return analyse(
         outline,
         contact=contact,
-        E=E,
-        nu=nu,
-        rho=rho,
+        youngs_modulus=youngs_modulus,
+        poisson_ratio=poisson_ratio,
+        density=density,
         harmonics=harmonics,
         fmax=fmax,
         mesh_size=mesh_size,

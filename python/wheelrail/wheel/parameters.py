@@ -17,10 +17,14 @@ import numpy as np
 
 from .._frozen import _Replace
 from ..errors import input_error
-from ..paper import SPEED, WHEEL
+from ..paper import CONTACT, SPEED, WHEEL
 from .modes import WheelModes
 
-__all__ = ["Wheel"]
+__all__ = ["DEFAULT_RADIUS", "Wheel"]
+
+#: The paper's wheel radius, m (the default of :attr:`Wheel.radius`, :attr:`Contact.wheel_radius`
+#: and :attr:`WheelModes.radius`): a radius equal to it counts as not set when two are compared.
+DEFAULT_RADIUS: float = CONTACT["r_w"]
 
 
 @dataclass(frozen=True)
@@ -39,18 +43,27 @@ class Wheel(_Replace):
     rotation : bool
         Whether the modes with n >= 1 nodal diameters split into the forward and backward waves
         of a rolling wheel, at f_n -/+ n V / (2 pi R) (:meth:`WheelModes.rotating`).
+    radius : float
+        R, the wheel's rolling radius, m (default the paper's r_w = 0.46 m): the one spelling of
+        the wheel radius.  The ``"hertz"`` creep law takes it as the contact's effective radius
+        (:attr:`Contact.wheel_radius`, which still works: where both are set away from 0.46 m
+        they must agree, or it is an InputError); with :attr:`modes`, a radius set here must be
+        the modes' :attr:`WheelModes.radius`, which the rotation split uses.
 
     Examples
     --------
     >>> import wheelrail as wr
     >>> wr.Wheel().replace(vertical_mass=600.0).vertical_mass
     600.0
+    >>> wr.Wheel().radius
+    0.46
     """
 
     vertical_mass: float = WHEEL["M_wx"]
     lateral_mass: float = WHEEL["M_wy"]
     modes: WheelModes | None = None
     rotation: bool = False
+    radius: float = CONTACT["r_w"]
 
     def __post_init__(self) -> None:
         if self.modes is not None and not isinstance(self.modes, WheelModes):
@@ -60,6 +73,17 @@ class Wheel(_Replace):
             )
         if not isinstance(self.rotation, (bool, np.bool_)):
             raise input_error("wheel.rotation", f"expected True or False, got {self.rotation!r}")
+        r = self.radius
+        if isinstance(r, (bool, np.bool_)) or not isinstance(r, (int, float, np.floating)):
+            raise input_error("wheel.radius", f"expected a real number, got {r!r}")
+        if not (np.isfinite(r) and r > 0.0):
+            raise input_error("wheel.radius", f"must be positive and finite, got {r} m")
+        if self.modes is not None and r != DEFAULT_RADIUS and r != self.modes.radius:
+            raise input_error(
+                "wheel.radius",
+                f"disagrees with the modes' rolling radius (modes.radius = {self.modes.radius} m, "
+                f"which the rotation split uses): give one, got {r} m",
+            )
         if self.rotation and self.modes is None:
             raise input_error(
                 "wheel.rotation",

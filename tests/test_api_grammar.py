@@ -203,3 +203,78 @@ def test_impact_study_takes_the_wheel_radius_from_the_wheel():
     assert not np.array_equal(study.input.z, other.input.z)
     with pytest.raises(InputError, match="^wheel_radius: .*wheel.radius"):
         wr.impact_study(dip, [20.0], dt=4e-6, wheel_radius=0.3, wheel=wr.Wheel(radius=0.4))
+
+
+# ------------------------------------------------------------------- track= any track model
+def test_discrete_track_refusals_have_one_wording(moving_track):
+    from wheelrail.analysis.linear import state_space
+    from wheelrail.studies.reproduction import reproduce
+
+    reasons = []
+    for call in (
+        lambda: state_space(track=moving_track),
+        lambda: reproduce("unused", track=moving_track, figures=False),
+    ):
+        with pytest.raises(InputError) as e:
+            call()
+        assert e.value.parameter == "track"
+        reasons.append(e.value.reason)
+    common = "needs a wheelrail.TrackModel (rational transfer functions of the rail at the contact)"
+    for reason in reasons:
+        assert common in reason and "wheelrail.stable_time_step()" in reason
+        assert reason.endswith("got DiscreteTrack")
+    assert reasons[0].startswith("state_space()") and reasons[1].startswith("reproduce()")
+
+
+def test_stable_time_step_on_a_discrete_track_is_the_moving_kernels_check(moving_track):
+    from wheelrail.simulation._kernel import rail_modes_limit
+
+    # a heavy small mass: the contact's limit rises above the rail modes' one
+    heavy = wr.Contact(small_mass=20.0)
+    continuous = wr.stable_time_step(contact=heavy)
+    limit = wr.stable_time_step(track=moving_track, contact=heavy)
+    assert limit == rail_modes_limit(moving_track) < continuous
+    wr.simulate(np.zeros(50), limit, track=moving_track, contact=heavy)  # accepted
+    with pytest.raises(InputError, match="^dt: .*discrete track"):
+        wr.simulate(np.zeros(50), limit * 1.001, track=moving_track, contact=heavy)
+    # the paper's contact: its own limit is the smaller one, as on the continuous track
+    assert wr.stable_time_step(track=moving_track) == wr.stable_time_step()
+
+
+def _start_for_landing(track, x, travel):
+    """The start (fraction of the central bay) from which a contact reaches fraction ``x`` of a
+    later bay after ``travel`` m."""
+    sleepers = np.asarray(track.sleeper_positions)
+    b = track.central_bay
+    for k in range(b, sleepers.size - 1):
+        start = sleepers[k] + x * (sleepers[k + 1] - sleepers[k]) - travel
+        if sleepers[b] <= start <= sleepers[b + 1]:
+            return (start - sleepers[b]) / (sleepers[b + 1] - sleepers[b]), sleepers - sleepers[b]
+    raise AssertionError("no bay")
+
+
+def test_impact_study_on_a_discrete_track_is_simulate_there(moving_track):
+    from wheelrail.studies.impacts import _series
+
+    dip = wr.excitation.defects.dip(2e-4, 0.05)
+    study = wr.impact_study(dip, [20.0, 30.0], dt=4e-6, track=moving_track, position=0.5, workers=1)
+    assert study.position == 0.5
+    continuous = wr.impact_study(dip, [20.0, 30.0], dt=4e-6, workers=1)
+    assert not np.array_equal(study.peak_vertical_force, continuous.peak_vertical_force)
+    for i, v in enumerate(study.speeds):
+        h = float(study.time_steps[i])
+        r = _series(study.input, v, h, study.lead, study.tail)
+        start, sleepers = _start_for_landing(moving_track, 0.5, v * study.lead)
+        res = wr.simulate(r, h, speed=v, track=moving_track, position=start)
+        assert float(res.vertical_force.max()) == study.peak_vertical_force[i]
+        assert float(res.vertical_force.min()) == study.min_vertical_force[i]
+        assert float(np.abs(res.lateral_force).max()) == study.peak_lateral_force[i]
+        np.testing.assert_array_equal(study.run(v).vertical_force, res.vertical_force)
+        # the defect lands mid-span: the contact is there at t = lead
+        at = res.contact_position[0] + v * study.lead  # lead is not a whole number of steps
+        bay = np.searchsorted(sleepers, at) - 1
+        assert abs((at - sleepers[bay]) / (sleepers[bay + 1] - sleepers[bay]) - 0.5) < 1e-9
+    with pytest.raises(InputError, match="^position: .*DiscreteTrack only"):
+        wr.impact_study(dip, [20.0], position=0.5)
+    with pytest.raises(InputError, match="^position: "):
+        wr.impact_study(dip, [20.0], track=moving_track, position=1.5)

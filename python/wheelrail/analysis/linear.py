@@ -600,13 +600,12 @@ def state_space(
     >>> bool(model.poles[1].real < 0.0)
     True
     """
-    if isinstance(track, DiscreteTrack):
-        raise validation.error(
-            "track",
-            "state_space needs a TrackModel (rational transfer functions); a DiscreteTrack's "
-            "receptance is not rational: use transfer_functions(track=..., position=...), "
-            "got a DiscreteTrack",
-        )
+    _checks.refuse_discrete(
+        track,
+        "state_space()",
+        "for the discrete track's response at a fixed position use "
+        "transfer_functions(track=..., position=...)",
+    )
     p = _linearisation(load, offset, speed, lateral, track, wheel, contact)
     delta, lateral, wheel = p.delta, p.lateral, p.wheel
     model = p.track

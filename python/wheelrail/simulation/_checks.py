@@ -7,6 +7,7 @@ from __future__ import annotations
 
 from typing import Any
 
+from .._core import InputError  # noqa: F401  (the doctests' name)
 from .._validation import (
     _fail,
     boolean,
@@ -22,7 +23,15 @@ from ..contact import CREEP_LAWS, Contact
 from ..track.discrete import DiscreteTrack
 from ..wheel.parameters import DEFAULT_RADIUS, Wheel
 
-__all__ = ["contact", "model", "radius", "track", "wheel"]
+__all__ = [
+    "DISCRETE_TAKERS",
+    "contact",
+    "model",
+    "radius",
+    "refuse_discrete",
+    "track",
+    "wheel",
+]
 
 
 def wheel(value: Any):
@@ -73,18 +82,54 @@ def radius(w: Wheel, c: Contact) -> Contact:
     return c.replace(wheel_radius=float(w.radius))
 
 
-def track(value: Any, default, cls: type):
-    """A ``cls`` (:class:`~wheelrail.TrackModel`; None: ``default()``): its poles were checked
-    when it was built."""
+#: The entry points that take a :class:`~wheelrail.DiscreteTrack` (the rail on discrete
+#: sleepers): the contact moving over it, or (the linear model) held at a position.
+DISCRETE_TAKERS = (
+    "wheelrail.simulate()",
+    "wheelrail.ensemble()",
+    "wheelrail.sweep()",
+    "wheelrail.impact_study()",
+    "wheelrail.stable_time_step()",
+    "wheelrail.analysis.linear.transfer_functions() (at a fixed position)",
+)
+
+
+def refuse_discrete(value: Any, where: str, instead: str) -> None:
+    """The one refusal of a :class:`~wheelrail.DiscreteTrack` where only a
+    :class:`~wheelrail.TrackModel` will do: an InputError naming ``track`` that says what
+    needs the TrackModel (``where``), which entry points take a DiscreteTrack, and what to use
+    instead (``instead``).
+
+    Examples
+    --------
+    >>> from wheelrail.track.discrete import DiscreteTrack
+    >>> try:
+    ...     refuse_discrete(DiscreteTrack(n_bays=5, end_bays=1), "f()", "use g()")
+    ... except InputError as exc:
+    ...     print(exc.reason[:60])
+    f() needs a wheelrail.TrackModel (rational transfer function
+    """
     if isinstance(value, DiscreteTrack):
         raise _fail(
             "track",
-            "a DiscreteTrack (the rail on discrete sleepers) is taken by wheelrail.simulate(), "
-            "wheelrail.ensemble() and wheelrail.sweep() (the contact moving over it) and "
-            "wheelrail.analysis.linear.transfer_functions() (at a fixed position) only; the other "
-            "entry points (reproduce, impact studies, stable_time_step, state_space) need a "
-            "wheelrail.TrackModel, got DiscreteTrack",
+            f"{where} needs a wheelrail.TrackModel (rational transfer functions of the rail at "
+            f"the contact); a DiscreteTrack (the rail on discrete sleepers) is taken by "
+            f"{', '.join(DISCRETE_TAKERS)}; {instead}, got DiscreteTrack",
         )
+
+
+def track(
+    value: Any,
+    default,
+    cls: type,
+    *,
+    where: str = "this entry point",
+    instead: str = "pass a wheelrail.TrackModel (e.g. fit_track to the discrete track's "
+    "receptance)",
+):
+    """A ``cls`` (:class:`~wheelrail.TrackModel`; None: ``default()``): its poles were checked
+    when it was built.  A DiscreteTrack is refused by :func:`refuse_discrete`."""
+    refuse_discrete(value, where, instead)
     return default() if value is None else instance("track", value, cls)
 
 

@@ -142,6 +142,38 @@ def _moving_run(
     return s0, path_speed, _moving.kernel_modes(modes), check
 
 
+def _rk4_limits(lam: np.ndarray) -> np.ndarray:
+    """The largest step tau with |R(lambda tau)| <= 1 along each ray, R the RK4 amplification
+    polynomial: the bisection of the kernel's ``rk4_limit`` (``src/integrate.rs``), vectorised."""
+    lam = np.asarray(lam, dtype=np.complex128)
+    mag = np.abs(lam)
+
+    def stable(tau: np.ndarray) -> np.ndarray:
+        a = lam * tau
+        return np.abs(1.0 + a * (1.0 + a * (0.5 + a * (1.0 / 6.0 + a / 24.0)))) <= 1.0
+
+    with np.errstate(divide="ignore"):
+        hi = np.where(mag > 0.0, 3.0 / mag, np.inf)
+    lo = np.zeros_like(hi)
+    done = ~np.isfinite(hi) | stable(np.where(np.isfinite(hi), hi, 0.0))
+    lo[done] = hi[done]
+    for _ in range(60):
+        mid = 0.5 * (lo + hi)
+        ok = stable(np.where(done, 0.0, mid))
+        lo = np.where(~done & ok, mid, lo)
+        hi = np.where(~done & ~ok, mid, hi)
+    return lo
+
+
+def rail_modes_limit(track: DiscreteTrack) -> float:
+    """The largest RK4 step (s) stable for every rail mode the moving contact steps on a
+    discrete track (its modes to :data:`wheelrail.track.moving.MOVING_FMAX`; the eigen-solve is
+    cached on the track), the kernel's own check of a moving run besides the contact's limit."""
+    modes = track.state_space_modes(fmax=_moving.MOVING_FMAX)
+    limits = _rk4_limits(np.asarray(modes.lam))
+    return float(limits.min()) if limits.size else float("inf")
+
+
 def _simulate_discrete(
     r, dt, args, track, wheel, contact, limit, names, every, settle, position, moving
 ) -> SimulationResult:

@@ -11,6 +11,7 @@ import numpy as np
 from .. import _core
 from .. import _validation as validation
 from ..paper import SETTLE, SPEED
+from ..track.discrete import DiscreteTrack
 from ._kernel import (
     _discrete_track,
     _every,
@@ -19,6 +20,7 @@ from ._kernel import (
     _result,
     _simulate_discrete,
     _stability_limit,
+    rail_modes_limit,
 )
 from .result import SimulationResult, settle_index
 
@@ -198,6 +200,7 @@ def simulate(
 def stable_time_step(
     *, load=100e3, offset=0.010, speed=SPEED, lateral=True, track=None, wheel=None, contact=None
 ) -> float:
+    # track: TrackModel or DiscreteTrack (the moving contact's limit), as simulate()
     """The largest RK4 step (s) stable for the model linearised at static equilibrium.
 
     Every eigenvalue lambda of the Jacobian at static equilibrium must satisfy
@@ -213,10 +216,20 @@ def stable_time_step(
     8.6
     >>> wheelrail.stable_time_step(contact=wheelrail.Contact(small_mass=2.0)) > 8.6e-6
     True
+
+    On a :class:`~wheelrail.DiscreteTrack` the limit is the smaller of the contact's (on the
+    continuous track, whose lateral blocks the discrete track keeps) and that of every rail mode
+    the moving contact steps (:func:`wheelrail.simulation._kernel.rail_modes_limit`): the
+    moving-contact kernel's own check, so :func:`simulate` there accepts any step up to it.
     """
-    args, (track, wheel, contact) = _kernel_args(
-        load, offset, speed, lateral, track, wheel, contact
+    discrete = track if isinstance(track, DiscreteTrack) else None
+    # On a discrete track the lateral, cross and torsional blocks are Table 2's (as simulate()).
+    args, (model, wheel, contact) = _kernel_args(
+        load, offset, speed, lateral, None if discrete is not None else track, wheel, contact
     )
-    return _stability_limit(
-        track, wheel, contact, args["load"], args["offset"], args["speed"], args["lateral"]
+    limit = _stability_limit(
+        model, wheel, contact, args["load"], args["offset"], args["speed"], args["lateral"]
     )
+    if discrete is not None:
+        limit = min(limit, rail_modes_limit(discrete))
+    return limit

@@ -115,6 +115,9 @@ class ImpactStudy:
         W (N), delta (m), the step (s), and the smooth running before and after the defect (s).
     simulate_options : dict
         The other keyword arguments given to :func:`wheelrail.simulate` (track, wheel, ...).
+    position : float or None
+        On a :class:`~wheelrail.DiscreteTrack`: where the defect lands, a fraction of a bay from
+        its sleeper (None on a continuous track).
     """
 
     speeds: np.ndarray
@@ -136,6 +139,7 @@ class ImpactStudy:
     lead: float
     tail: float
     simulate_options: dict
+    position: float | None = None
 
     @property
     def contact_loss_speed(self):
@@ -217,7 +221,12 @@ class ImpactStudy:
             dt = _step_rule(self.dt, speed, self.load, self.offset, self.simulate_options)
         r = _series(self.input, speed, dt, self.lead, self.tail)
         return simulate(
-            r, dt, load=self.load, offset=self.offset, speed=speed, **self.simulate_options
+            r,
+            dt,
+            load=self.load,
+            offset=self.offset,
+            speed=speed,
+            **_placed(self.simulate_options, self.position, speed, self.lead),
         )
 
     # --------------------------------------------------------------------------------- plots
@@ -299,6 +308,48 @@ def _step_rule(dt, speed, load, offset, options):
     return min(dt, STEP_FRACTION * limit)
 
 
+def _landing(position, track):
+    """``position`` checked: on a DiscreteTrack where the defect lands (default 0, above a
+    sleeper); elsewhere it must be None."""
+    from ..track.discrete import DiscreteTrack
+
+    if not isinstance(track, DiscreteTrack):
+        if position is not None:
+            raise validation.error(
+                "position",
+                "applies to a DiscreteTrack only (the continuous track is the same everywhere), "
+                f"got {position!r}",
+            )
+        return None
+    x = 0.0 if position is None else validation.real("position", position)
+    if not 0.0 <= x <= 1.0:
+        raise validation.error("position", f"must be a fraction of the bay in [0, 1], got {x!r}")
+    return x
+
+
+def _placed(options, position, speed, lead):
+    """The simulate() options at ``speed``: on a discrete track, the contact's start
+    ``position=`` (a fraction of the central bay) such that the defect, arriving at t = ``lead``,
+    lands at fraction ``position`` of the first bay it can reach from there (its sleeper
+    positions, ``speed * lead`` downstream of the start)."""
+    if position is None:
+        return options
+    track = options["track"]
+    sleepers = np.asarray(track.sleeper_positions, dtype=np.float64)
+    b = track.central_bay
+    travel = speed * lead
+    for k in range(b, sleepers.size - 1):
+        start = sleepers[k] + position * (sleepers[k + 1] - sleepers[k]) - travel
+        if sleepers[b] <= start <= sleepers[b + 1]:
+            fraction = (start - sleepers[b]) / (sleepers[b + 1] - sleepers[b])
+            return {**options, "position": float(min(max(fraction, 0.0), 1.0))}
+    raise validation.error(
+        "track",
+        f"too short for the lead: the contact runs {travel:.3g} m ({lead:.6g} s at {speed:.6g} "
+        f"m/s) before the defect, beyond the track's last bay (n_bays = {track.n_bays})",
+    )
+
+
 def _wheel_radius(wheel_radius, wheel):
     """``wheel_radius``, or the radius set on ``wheel=`` (:attr:`wheelrail.Wheel.radius`, away
     from the paper's 0.46 m); both set must agree (an InputError naming ``wheel_radius``)."""
@@ -336,8 +387,9 @@ def impact_study(
     lead=DEFAULT_LEAD,
     tail=DEFAULT_TAIL,
     workers=None,
+    position=None,
     **simulate_options,
-):
+) -> ImpactStudy:
     """Run one defect at many speeds and tabulate the impact (one row per speed).
 
     At each speed V the contact is driven by the defect's wheel-centre trajectory (or, with
@@ -372,6 +424,12 @@ def impact_study(
         Smooth running before and after the defect, s (defaults 5 ms and 30 ms).
     workers : int, optional
         Threads (default: the number of CPUs, at most the number of speeds).
+    position : float, optional
+        On ``track=DiscreteTrack(...)``: where the defect lands, a fraction of a bay from its
+        sleeper (default 0: above a sleeper; 0.5 mid-span).  The contact moves over the
+        sleepers; each speed starts it ``V lead`` before that point (in the central bay), so the
+        defect reaches the contact there at t = ``lead``.  On a continuous track it must be
+        None.
     **simulate_options
         Passed to :func:`wheelrail.simulate` (``lateral``, ``track``, ``wheel``, ``contact``).
 
@@ -432,16 +490,23 @@ def impact_study(
     _changes(drive)
     # the argument checks and the static state once, on smooth rail (fails fast on bad options)
     step0 = _step_rule(dt, float(v[0]), load, offset, simulate_options)
+    landing = _landing(position, simulate_options.get("track"))
     still = simulate(
-        np.zeros(3), step0, load=load, offset=offset, speed=float(v[0]), **simulate_options
+        np.zeros(3),
+        step0,
+        load=load,
+        offset=offset,
+        speed=float(v[0]),
+        **_placed(simulate_options, landing, float(v[0]), lead),
     )
 
     def one(speed):
         h = _step_rule(dt, speed, load, offset, simulate_options)
+        options = _placed(simulate_options, landing, speed, lead)
         for attempt in range(RETRIES + 1):
             r = _series(drive, speed, h, lead, tail)
             try:
-                res = simulate(r, h, load=load, offset=offset, speed=speed, **simulate_options)
+                res = simulate(r, h, load=load, offset=offset, speed=speed, **options)
                 break
             except SimulationError as exc:
                 if attempt == RETRIES:
@@ -468,6 +533,7 @@ def impact_study(
         with ThreadPoolExecutor(max_workers=n_workers) as pool:
             rows = list(pool.map(one, v.tolist()))
     table = np.array([r for r in rows], dtype=float)
+    assert still.rail_vertical is not None and still.rail_lateral is not None  # all outputs kept
     return ImpactStudy(
         speeds=v,
         peak_vertical_force=table[:, 0],
@@ -488,4 +554,5 @@ def impact_study(
         lead=float(lead),
         tail=float(tail),
         simulate_options=dict(simulate_options),
+        position=landing,
     )

@@ -321,7 +321,14 @@ def reproduce(
     # The model, checked once before anything runs (each case then runs simulate()).
     speed, track, wheel, contact = (
         validation.speed(speed),
-        _checks.track(track, TrackModel.paper, TrackModel),
+        _checks.track(
+            track,
+            TrackModel.paper,
+            TrackModel,
+            where="reproduce()",
+            instead="run a case on discrete sleepers with wheelrail.simulate(track=...) "
+            "(wheelrail.plot.discrete.plot_discrete_paper_case draws the Figure 8 case there)",
+        ),
         _checks.wheel(wheel),
         _checks.contact(contact),
     )

@@ -278,3 +278,27 @@ def test_impact_study_on_a_discrete_track_is_simulate_there(moving_track):
         wr.impact_study(dip, [20.0], position=0.5)
     with pytest.raises(InputError, match="^position: "):
         wr.impact_study(dip, [20.0], track=moving_track, position=1.5)
+
+
+# --------------------------------------------------------------- one receptance return type
+def test_several_receptances_are_named_tuples(tmp_path):
+    f = np.array([100.0, 1000.0])
+    wheel = wr.Wheel(modes=wr.wheel_920())
+    h = wr.wheel_receptances(f, wheel)
+    assert isinstance(h, wr.WheelReceptances) and h._fields == ("h_vv", "h_vl", "h_ll")
+    h_vv, h_vl, h_ll = h  # unpacks as the bare tuple did
+    assert h_vv is h.h_vv and h_vl is h.h_vl and h_ll is h.h_ll
+    m = wheel.modes.receptances(f)
+    assert isinstance(m, wr.WheelReceptances)
+    assert isinstance(wr.lateral_receptances(f), wr.LateralReceptances)
+
+    from wheelrail.track.receptance_csv import read_receptance_csv, write_receptance_csv
+
+    lat = wr.lateral_receptances(f)
+    path = tmp_path / "r.csv"
+    write_receptance_csv(path, f, wr.vertical_receptance(f), *lat)
+    table = read_receptance_csv(path)
+    assert isinstance(table, wr.ReceptanceTable)
+    f2, alpha_v, *_ = table
+    np.testing.assert_array_equal(f2, table.f)
+    np.testing.assert_array_equal(alpha_v, table.alpha_v)

@@ -52,6 +52,7 @@ from .track import (
     DiscreteTrack,
     FitQuality,
     LateralReceptances,
+    ReceptanceTable,
     StateSpaceModes,
     TrackModel,
     TrackModes,
@@ -64,7 +65,7 @@ from .track import (
     lateral_receptances,
     vertical_receptance,
 )
-from .wheel import Wheel, WheelModes, wheel_920, wheel_receptances
+from .wheel import Wheel, WheelModes, WheelReceptances, wheel_920, wheel_receptances
 
 _compat.install()
 
@@ -80,6 +81,7 @@ __all__ = [
     "InputError",
     "LateralReceptances",
     "Profile",
+    "ReceptanceTable",
     "Progress",
     "RoughnessSpectrum",
     "SimulationError",
@@ -93,6 +95,7 @@ __all__ = [
     "ViscousDamping",
     "Wheel",
     "WheelModes",
+    "WheelReceptances",
     "__version__",
     "analysis",
     "contact",

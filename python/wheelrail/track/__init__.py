@@ -27,7 +27,7 @@ from .receptance import (
     table2_response,
     vertical_receptance,
 )
-from .receptance_csv import read_receptance_csv, write_receptance_csv
+from .receptance_csv import ReceptanceTable, read_receptance_csv, write_receptance_csv
 from .statespace import StateSpaceModes
 
 __all__ = [
@@ -35,6 +35,7 @@ __all__ = [
     "FREQUENCY_SCALE",
     "FitQuality",
     "LateralReceptances",
+    "ReceptanceTable",
     "PAPER_ORDERS",
     "REALISATIONS",
     "StateSpaceModes",

@@ -19,12 +19,13 @@ from __future__ import annotations
 
 import csv
 from pathlib import Path
+from typing import NamedTuple
 
 import numpy as np
 
 from .. import _validation as validation
 
-__all__ = ["CSV_COLUMNS", "read_receptance_csv", "write_receptance_csv"]
+__all__ = ["CSV_COLUMNS", "ReceptanceTable", "read_receptance_csv", "write_receptance_csv"]
 
 #: Header of a receptance CSV file (see :func:`write_receptance_csv`): the frequency in Hz, then the
 #: real and imaginary part of alpha_v (m/N), alpha_ll (m/N), alpha_lt = alpha_tl (rad/N) and
@@ -88,7 +89,28 @@ def write_receptance_csv(path, f, alpha_v, alpha_ll, alpha_lt, alpha_tt) -> None
             writer.writerow([f"{v:.17g}" for v in row])
 
 
-def read_receptance_csv(path):
+class ReceptanceTable(NamedTuple):
+    """The receptances of a CSV file (:func:`read_receptance_csv`): a named tuple, as every
+    function of the package that returns several receptances, so ``f, alpha_v, alpha_ll,
+    alpha_lt, alpha_tt = read_receptance_csv(path)`` works.
+
+    Attributes
+    ----------
+    f : numpy.ndarray
+        Frequencies, Hz.
+    alpha_v, alpha_ll, alpha_lt, alpha_tt : numpy.ndarray
+        The complex receptances (:func:`wheelrail.vertical_receptance`,
+        :class:`wheelrail.LateralReceptances`).
+    """
+
+    f: np.ndarray
+    alpha_v: np.ndarray
+    alpha_ll: np.ndarray
+    alpha_lt: np.ndarray
+    alpha_tt: np.ndarray
+
+
+def read_receptance_csv(path) -> ReceptanceTable:
     """Read a receptance CSV file written by :func:`write_receptance_csv` (or by hand).
 
     The first line that is not blank and does not start with ``#`` is the header; it must name
@@ -97,10 +119,9 @@ def read_receptance_csv(path):
 
     Returns
     -------
-    f : ndarray, shape (N,)
-        Frequencies, Hz.
-    alpha_v, alpha_ll, alpha_lt, alpha_tt : ndarray of complex, shape (N,)
-        The receptances.
+    ReceptanceTable
+        ``(f, alpha_v, alpha_ll, alpha_lt, alpha_tt)``, a named tuple: the frequencies (Hz,
+        shape (N,)) and the complex receptances (shape (N,)); it unpacks as before.
 
     Raises
     ------
@@ -164,4 +185,4 @@ def read_receptance_csv(path):
                 ) from None
     f = values[:, 0]
     alphas = [values[:, 1 + 2 * k] + 1j * values[:, 2 + 2 * k] for k in range(4)]
-    return (f, *alphas)
+    return ReceptanceTable(f, *alphas)

@@ -13,9 +13,9 @@ the shipped representative 920 mm wheel, and its contact receptance.
 
 from __future__ import annotations
 
-from .modes import WheelModes
+from .modes import WheelModes, WheelReceptances
 from .parameters import Wheel
 from .receptance import wheel_receptances
 from .shipped import wheel_920
 
-__all__ = ["Wheel", "WheelModes", "wheel_920", "wheel_receptances"]
+__all__ = ["Wheel", "WheelModes", "WheelReceptances", "wheel_920", "wheel_receptances"]

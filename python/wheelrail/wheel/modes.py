@@ -26,7 +26,7 @@ import csv
 import math
 import os
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 
@@ -34,7 +34,7 @@ from .._core import InputError
 from ..errors import input_error
 from ..paper import CONTACT
 
-__all__ = ["CSV_COLUMNS", "WheelModes"]
+__all__ = ["CSV_COLUMNS", "WheelModes", "WheelReceptances"]
 
 #: The columns of :meth:`WheelModes.to_csv` / :meth:`WheelModes.from_csv`, units in the names.
 CSV_COLUMNS = (
@@ -68,6 +68,28 @@ def _vector(name: str, values: Any) -> np.ndarray:
         raise _fail(name, f"must be finite, got {arr[bad[0]]} at index {bad[0]}")
     arr.setflags(write=False)
     return arr
+
+
+class WheelReceptances(NamedTuple):
+    """The wheel's receptances at the contact point, m/N (:func:`wheelrail.wheel_receptances`,
+    :meth:`WheelModes.receptances`).
+
+    A named tuple, as every function of the package that returns several receptances:
+    ``h_vv, h_vl, h_ll = wheel_receptances(f)`` works.
+
+    Attributes
+    ----------
+    h_vv : numpy.ndarray
+        Vertical displacement per vertical force.
+    h_vl : numpy.ndarray
+        Vertical displacement per lateral force (= lateral per vertical); 0 for a rigid wheel.
+    h_ll : numpy.ndarray
+        Lateral displacement per lateral force.
+    """
+
+    h_vv: np.ndarray
+    h_vl: np.ndarray
+    h_ll: np.ndarray
 
 
 @dataclass(frozen=True, eq=False)
@@ -221,8 +243,9 @@ class WheelModes:
             radius=self.radius,
         )
 
-    def receptances(self, f) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """The modal part of the contact receptances (H_vv, H_vl, H_ll) at ``f`` (Hz), m/N.
+    def receptances(self, f) -> WheelReceptances:
+        """The modal part of the contact receptances (H_vv, H_vl, H_ll) at ``f`` (Hz), m/N, as a
+        :class:`WheelReceptances`.
 
         The sum over the modes of phi_jn phi_kn / (m_n (w_n^2 - w^2 + 2 i zeta_n w_n w)), without
         the rigid-body term (:func:`wheelrail.wheel_receptances` adds it) and without rotation
@@ -233,7 +256,7 @@ class WheelModes:
         wn = 2.0 * np.pi * self.frequencies[None, :]
         d = self.modal_mass * (wn**2 - w**2 + 2j * self.damping * wn * w)
         pv, pl = self.vertical, self.lateral
-        return (
+        return WheelReceptances(
             (pv * pv / d).sum(axis=1),
             (pv * pl / d).sum(axis=1),
             (pl * pl / d).sum(axis=1),

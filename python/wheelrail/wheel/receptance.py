@@ -6,12 +6,13 @@ import numpy as np
 
 from ..errors import input_error
 from ..paper import SPEED
+from .modes import WheelReceptances
 from .parameters import Wheel
 
-__all__ = ["wheel_receptances"]
+__all__ = ["WheelReceptances", "wheel_receptances"]
 
 
-def wheel_receptances(f, wheel: Wheel | None = None, *, speed: float = SPEED):
+def wheel_receptances(f, wheel: Wheel | None = None, *, speed: float = SPEED) -> WheelReceptances:
     """The wheel's receptances at the contact point, (H_vv, H_vl, H_ll) at ``f`` (Hz), m/N.
 
     Displacement of the wheel's contact point per force acting on the wheel, both in the model's
@@ -32,12 +33,19 @@ def wheel_receptances(f, wheel: Wheel | None = None, *, speed: float = SPEED):
     speed : float
         V, m/s, for the rotation split only (default the paper's 140 km/h).
 
+    Returns
+    -------
+    WheelReceptances
+        ``(h_vv, h_vl, h_ll)``, a named tuple of complex arrays (it unpacks as before).
+
     Examples
     --------
     >>> import numpy as np, wheelrail as wr
     >>> h_vv, h_vl, h_ll = wr.wheel_receptances([100.0])
     >>> bool(np.isclose(h_vv[0], -1 / (595.0 * (2 * np.pi * 100.0) ** 2)))
     True
+    >>> wr.wheel_receptances([100.0]).h_vl.tolist()
+    [0j]
     """
     if wheel is None:
         wheel = Wheel()
@@ -54,4 +62,4 @@ def wheel_receptances(f, wheel: Wheel | None = None, *, speed: float = SPEED):
     if modes is not None:
         m_vv, m_vl, m_ll = modes.receptances(freq)
         h_vv, h_vl, h_ll = h_vv + m_vv, h_vl + m_vl, h_ll + m_ll
-    return h_vv, h_vl, h_ll
+    return WheelReceptances(h_vv, h_vl, h_ll)

@@ -302,3 +302,38 @@ def test_several_receptances_are_named_tuples(tmp_path):
     f2, alpha_v, *_ = table
     np.testing.assert_array_equal(f2, table.f)
     np.testing.assert_array_equal(alpha_v, table.alpha_v)
+
+
+# ------------------------------------------------------------------- typed kernel boundary
+def test_kernel_args_keys_are_what_the_kernel_reads():
+    import typing
+
+    from wheelrail import _core
+    from wheelrail.simulation._kernel import KernelArgs, KernelContact, kernel_args
+
+    args, _ = kernel_args(100e3, 0.01, 38.9, True, None, None, None)
+    assert set(args) == set(typing.get_type_hints(KernelArgs))
+    assert set(args["contact"]) == set(typing.get_type_hints(KernelContact))
+    _core.stability_limit(model=args)  # accepted as it is
+    for key in KernelArgs.__required_keys__ - {"wheel_modes"}:  # wheel_modes None: rigid
+        with pytest.raises(InputError, match=f"^{key}: missing"):
+            _core.stability_limit(model={k: v for k, v in args.items() if k != key})
+    for key in KernelContact.__required_keys__:
+        contact = {k: v for k, v in args["contact"].items() if k != key}
+        with pytest.raises(InputError, match=key):
+            _core.stability_limit(model={**args, "contact": contact})
+    # a flexible wheel's modes are read too
+    flexible, _ = kernel_args(100e3, 0.01, 38.9, True, None, wr.Wheel(modes=wr.wheel_920()), None)
+    assert flexible["wheel_modes"] is not None
+    assert _core.stability_limit(model=flexible)[0] > 0.0
+
+
+def test_the_earlier_private_kernel_names_still_work():
+    from wheelrail.simulation import _kernel
+
+    old, _ = _kernel._kernel_args(100e3, 0.01, 38.9, True, None, None, None)
+    new, _ = _kernel.kernel_args(100e3, 0.01, 38.9, True, None, None, None)
+    assert old == new and type(old) is dict
+    assert _kernel._stability_limit is _kernel.stability_limit
+    assert _kernel._moving_run is _kernel.moving_run
+    assert _kernel._discrete_track is _kernel.discrete_track

@@ -1,5 +1,6 @@
 """Type stubs of the compiled kernel module (src/python.rs)."""
 
+from collections.abc import Mapping
 from typing import Any
 
 import numpy as np
@@ -42,7 +43,7 @@ def simulate(
     roughness: npt.NDArray[np.float64],
     dt: float,
     *,
-    model: dict[str, Any],
+    model: Mapping[str, Any],
     check_step: bool = True,
     outputs: list[str] | None = None,
     every: int = 1,
@@ -56,7 +57,7 @@ def simulate_moving(
     roughness: npt.NDArray[np.float64],
     dt: float,
     *,
-    model: dict[str, Any],
+    model: Mapping[str, Any],
     modes: dict[str, Any],
     start: float,
     path_speed: float,
@@ -81,14 +82,14 @@ def batch_statistics(
     roughness: npt.NDArray[np.float64],
     dt: float,
     *,
-    model: dict[str, Any],
+    model: Mapping[str, Any],
     settle: int = 0,
     check_step: bool = True,
     avx512: bool = True,
 ) -> list[dict[str, Any] | Exception]: ...
 def stability_limit(
     *,
-    model: dict[str, Any],
+    model: Mapping[str, Any],
 ) -> tuple[float, complex]: ...
 def ensemble(
     phases: npt.NDArray[np.float64],
@@ -102,7 +103,7 @@ def ensemble(
     keep: list[str],
     workers: int,
     check_step: bool,
-    model: dict[str, Any],
+    model: Mapping[str, Any],
     window: str | None = None,
     first: int = 0,
 ) -> dict[str, Any]: ...

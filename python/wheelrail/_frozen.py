@@ -6,7 +6,7 @@ from __future__ import annotations
 import dataclasses
 
 
-class _Replace:
+class Replace:
     def replace(self, **changes):
         """Return a copy with the named fields changed (``dataclasses.replace``)."""
         return dataclasses.replace(self, **changes)

@@ -45,6 +45,7 @@ __all__ = [
     "deprecated",
     "error",
     "finite_array",
+    "frequencies",
     "instance",
     "integer",
     "load",
@@ -186,6 +187,25 @@ def _show(value: Any) -> str:
     if isinstance(value, numbers.Real):
         return repr(float(value)) if isinstance(value, float) else str(value)
     return f"{type(value).__name__} {value!r}"
+
+
+def frequencies(f: Any, name: str = "f") -> np.ndarray:
+    """Frequencies in Hz: a finite array of at least one value, every one positive (any shape).
+
+    Examples
+    --------
+    >>> frequencies([50.0, 100.0]).tolist()
+    [50.0, 100.0]
+    >>> try:
+    ...     frequencies([0.0, 100.0])
+    ... except InputError as exc:
+    ...     print(exc)
+    f: frequencies must be positive (Hz), got 0.0
+    """
+    arr = finite_array(name, f, min_size=1)
+    if np.any(arr <= 0.0):
+        raise _fail(name, f"frequencies must be positive (Hz), got {arr[arr <= 0.0].flat[0]!r}")
+    return arr
 
 
 def real(name: str, value: Any) -> float:

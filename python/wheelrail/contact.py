@@ -13,7 +13,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from ._frozen import _Replace
+from ._frozen import Replace
 from .paper import CONTACT
 
 __all__ = ["Contact", "CREEP_LAWS"]
@@ -25,7 +25,7 @@ CREEP_LAWS = ("simplified", "hertz")
 
 
 @dataclass(frozen=True)
-class Contact(_Replace):
+class Contact(Replace):
     """Wheel/rail contact, eq. (7)-(13).
 
     Parameters

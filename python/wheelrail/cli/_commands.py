@@ -24,14 +24,14 @@ import numpy as np
 from .. import _validation as validation
 from .._core import InputError, SimulationError
 from ._options import (
-    _named,
-    _output_directory,
-    _read_file,
-    _read_spectrum,
-    _to_m_s,
+    check_output_directory,
     model_from_args,
     parse_speed_list,
     parse_speeds,
+    read_file,
+    read_spectrum,
+    to_m_s,
+    with_option_name,
 )
 from ._parser import build_parser
 
@@ -43,8 +43,8 @@ def _cmd_simulate(args) -> int:
     from ..simulation.run import simulate
 
     if args.out is not None:
-        _output_directory(args.out)
-    spectrum, _ = _read_spectrum(args.spectrum)
+        check_output_directory(args.out)
+    spectrum, _ = read_spectrum(args.spectrum)
     model = model_from_args(args)
     roughness = generate(
         spectrum, args.dt, args.duration, speed=args.speed, seed=args.seed,
@@ -62,7 +62,7 @@ def _cmd_simulate(args) -> int:
 def _cmd_reproduce(args) -> int:
     from ..studies import reproduction as rp
 
-    spectrum, name = _read_spectrum(args.spectrum)
+    spectrum, name = read_spectrum(args.spectrum)
     repro = rp.reproduce(
         args.out,
         seed=args.seed,
@@ -128,7 +128,7 @@ def _cmd_ensemble(args) -> int:
     ``summary.txt``; with ``--plot``, ``band_percentiles.png``."""
     from ..studies.montecarlo import ensemble
 
-    spectrum, _ = _read_spectrum(args.spectrum)
+    spectrum, _ = read_spectrum(args.spectrum)
     res = ensemble(
         args.realisations,
         spectrum,
@@ -186,7 +186,7 @@ def _cmd_impact(args) -> int:
     elif args.step is not None:
         defect = defects.step(args.step)
     else:
-        defect = _read_file("profile", defects.Profile.from_csv, args.profile)
+        defect = read_file("profile", defects.Profile.from_csv, args.profile)
     study = im.impact_study(
         defect,
         parse_speeds(args.speeds),
@@ -216,7 +216,7 @@ def _cmd_sweep(args) -> int:
 
     from ..studies.sweeps import parse_axis, sweep
 
-    spectrum, name = _read_spectrum(args.spectrum)
+    spectrum, name = read_spectrum(args.spectrum)
     model = model_from_args(args)
     grid: dict = {}
     for key, text in getattr(args, "axes", None) or []:
@@ -224,7 +224,7 @@ def _cmd_sweep(args) -> int:
             raise validation.error(key, f"given twice as an axis, got {text!r}")
         if key == "speed":  # the one axis with a unit: m/s, or a suffix
             number, unit = parse_speed_list(key, text)
-            values = [float(v) for v in _to_m_s(np.array(parse_axis(key, number)), unit, "m/s")]
+            values = [float(v) for v in to_m_s(np.array(parse_axis(key, number)), unit, "m/s")]
         else:
             values = parse_axis(key, text)
         if len(values) > 1:
@@ -327,7 +327,7 @@ def main(argv=None) -> int:
         return _COMMANDS[args.command](args)
     except InputError as exc:  # the package names the parameter
         sub.print_usage(sys.stderr)
-        print(f"{sub.prog}: error: {_named(sub, exc)}", file=sys.stderr)
+        print(f"{sub.prog}: error: {with_option_name(sub, exc)}", file=sys.stderr)
         return 2
     except OSError as exc:  # an unreadable spectrum/track file or an unwritable output
         print(f"{sub.prog}: error: {exc}", file=sys.stderr)

@@ -23,7 +23,7 @@ from .. import _validation as validation
 from .._core import InputError
 from ..contact import CREEP_LAWS, Contact
 from ..paper import SPEED
-from ..studies.impacts import _speeds
+from ..studies.impacts import check_speeds
 from ..track.model import REALISATIONS
 from ..wheel.modes import WheelModes
 from ..wheel.parameters import Wheel
@@ -73,7 +73,7 @@ def _seed(text: str) -> int:
     return value
 
 
-def _count(text: str) -> int:
+def positive_count(text: str) -> int:
     """A positive integer."""
     try:
         value = int(text)
@@ -84,7 +84,7 @@ def _count(text: str) -> int:
     return value
 
 
-def _number(text: str) -> float:
+def finite_number(text: str) -> float:
     """A finite float (argparse's float accepts 'nan' and 'inf')."""
     try:
         value = float(text)
@@ -95,12 +95,12 @@ def _number(text: str) -> float:
     return value
 
 
-def _pair(text: str) -> tuple[float, float]:
+def number_pair(text: str) -> tuple[float, float]:
     """Two finite numbers, ``A,B``."""
     parts = text.split(",")
     if len(parts) != 2:
         raise argparse.ArgumentTypeError(f"expected two numbers A,B, got {text!r}")
-    a, b = (_number(p) for p in parts)
+    a, b = (finite_number(p) for p in parts)
     return a, b
 
 
@@ -120,7 +120,7 @@ def split_speed_unit(text: str) -> tuple[str, str | None]:
     return t, None
 
 
-def _to_m_s(values, unit: str | None, default: str):
+def to_m_s(values, unit: str | None, default: str):
     """Speeds in ``unit`` (None: ``default``) as m/s; m/s values are returned as they are."""
     factor = SPEED_UNITS[default if unit is None else unit]
     return values if factor == 1.0 else values / factor
@@ -136,12 +136,12 @@ def parse_speed(text: str, *, default_unit: str = "m/s") -> float:
     (38.9, 38.9, 38.8889)
     """
     number, unit = split_speed_unit(text)
-    value = _number(number) if number else None
+    value = finite_number(number) if number else None
     if value is None:
         raise argparse.ArgumentTypeError(
             f"expected a speed such as 38.9, 38.9m/s or 140km/h, got {text!r}"
         )
-    return float(_to_m_s(value, unit, default_unit))
+    return float(to_m_s(value, unit, default_unit))
 
 
 def parse_speed_list(name: str, text: str, *, default_unit: str = "m/s"):
@@ -192,13 +192,15 @@ def _add_wheel_mode_options(p) -> None:
     )  # fmt: skip
 
 
-def _add_common_run_options(p: argparse.ArgumentParser, *, duration: float, seed: int) -> None:
+def add_common_run_options(p: argparse.ArgumentParser, *, duration: float, seed: int) -> None:
     p.add_argument(
         "--seed", type=_seed, default=seed, help="roughness seed (default: %(default)s)"
     )  # fmt: skip
-    p.add_argument("--dt", type=_number, default=2e-6, help="time step, s (default: %(default)g)")
     p.add_argument(
-        "--duration", type=_number, default=duration,
+        "--dt", type=finite_number, default=2e-6, help="time step, s (default: %(default)g)"
+    )
+    p.add_argument(
+        "--duration", type=finite_number, default=duration,
         help="simulated time per run, s (default: %(default)g)",
     )  # fmt: skip
     p.add_argument(
@@ -208,7 +210,7 @@ def _add_common_run_options(p: argparse.ArgumentParser, *, duration: float, seed
     )  # fmt: skip
 
 
-class _Axis(argparse.Action):
+class AxisAction(argparse.Action):
     """Keep an option's text as a grid axis, in the order the axes were given (``--grid
     NAME=VALUES`` and, for ``sweep``, ``--load``, ``--offset``, ``--speed``, ``--lateral``)."""
 
@@ -258,7 +260,7 @@ def add_model_options(
     (0.03, False, 595.0)
     """
     g = p.add_argument_group("case")
-    number: dict = {"action": _Axis} if axes else {"type": _number}
+    number: dict = {"action": AxisAction} if axes else {"type": finite_number}
     sweeps = " (or an axis: START:STOP:STEP or A,B,...)" if axes else ""
     if case:
         g.add_argument(
@@ -272,7 +274,7 @@ def add_model_options(
         )  # fmt: skip
         lat = g.add_mutually_exclusive_group()
         lat.add_argument(
-            "--lateral", **({"action": _Axis} if axes else {"type": _on_off}), default=True,
+            "--lateral", **({"action": AxisAction} if axes else {"type": _on_off}), default=True,
             metavar="{on,off}",
             help="lateral interaction on or off (off: the paper's Figure 12 case; default: "
             f"on){' (or the axis on,off)' if axes else ''}",
@@ -283,7 +285,7 @@ def add_model_options(
         )  # fmt: skip
     if speed:
         g.add_argument(
-        "--speed", **({"action": _Axis} if axes else {"type": _speed}), default=SPEED,
+        "--speed", **({"action": AxisAction} if axes else {"type": _speed}), default=SPEED,
         help=f"V, train speed, m/s, or with a unit: 38.9m/s, 140km/h (default: {SPEED:.2f} = "
         f"140 km/h; at most the rail speed record, {validation.MAX_SPEED:.1f} m/s); shifts the "
         f"roughness bands too{sweeps}",
@@ -293,7 +295,7 @@ def add_model_options(
         if f.name not in _WHEEL_HELP:  # the modes have their own options
             continue
         w.add_argument(
-            f"--{f.name.replace('_', '-')}", type=_number, default=f.default,
+            f"--{f.name.replace('_', '-')}", type=finite_number, default=f.default,
             help=f"{_WHEEL_HELP[f.name]} (default: {f.default:g})",
         )  # fmt: skip
     _add_wheel_mode_options(w)
@@ -307,7 +309,7 @@ def add_model_options(
             )  # fmt: skip
         else:
             c.add_argument(
-                option, type=_number, default=f.default,
+                option, type=finite_number, default=f.default,
                 help=f"{_CONTACT_HELP[f.name]} (default: {f.default:g})",
             )  # fmt: skip
     t = p.add_argument_group("track")
@@ -379,14 +381,14 @@ def model_from_args(args: argparse.Namespace) -> dict:
     else:
         from ..track.fitting import fit_track_csv
 
-        track = _read_file("track", fit_track_csv, args.track, realisation=args.realisation)
+        track = read_file("track", fit_track_csv, args.track, realisation=args.realisation)
     model = {
         "track": track,
         "wheel": Wheel(
             **{name: getattr(args, name) for name in _WHEEL_HELP},
             modes=None
             if args.wheel_modes is None
-            else _read_file("wheel_modes", WheelModes.from_csv, args.wheel_modes),
+            else read_file("wheel_modes", WheelModes.from_csv, args.wheel_modes),
             rotation=args.wheel_rotation,
         ),
         "contact": Contact(**{f.name: getattr(args, f.name) for f in fields(Contact)}),
@@ -399,7 +401,7 @@ def model_from_args(args: argparse.Namespace) -> dict:
     return model
 
 
-def _named(parser: argparse.ArgumentParser, exc: InputError) -> str:
+def with_option_name(parser: argparse.ArgumentParser, exc: InputError) -> str:
     """Prefix a package error message with the command-line option it is about, if any.
 
     The package names its parameters (``exc.parameter``: ``load``, ``contact.small_mass``,
@@ -415,7 +417,7 @@ def _named(parser: argparse.ArgumentParser, exc: InputError) -> str:
     return message
 
 
-def _read_file(dest: str, reader, path, **options):
+def read_file(dest: str, reader, path, **options):
     """``reader(path, **options)``, a file reader's ``path`` error renamed ``dest`` (the option's
     name: ``wheel_modes`` for ``--wheel-modes``), so that the message names the option typed."""
     try:
@@ -426,18 +428,18 @@ def _read_file(dest: str, reader, path, **options):
         raise validation.error(dest, exc.reason or str(exc)) from None
 
 
-def _output_directory(path) -> None:
+def check_output_directory(path) -> None:
     parent = os.path.dirname(os.path.abspath(path))
     if not os.path.isdir(parent):
         raise validation.error("out", f"the directory does not exist, got {parent!r}")
 
 
-def _read_spectrum(path):
+def read_spectrum(path):
     from ..excitation.roughness import CORRUGATED_140, RoughnessSpectrum
 
     if path is None:
         return CORRUGATED_140, "CORRUGATED_140"
-    spectrum = _read_file("spectrum", RoughnessSpectrum.from_csv, path)
+    spectrum = read_file("spectrum", RoughnessSpectrum.from_csv, path)
     name = os.path.basename(path)
     return spectrum, f"{spectrum.name} ({name})" if spectrum.name else name
 
@@ -478,7 +480,7 @@ def parse_speeds(text):
             "speeds",
             f"expected START:STOP:STEP or a comma list, with a unit (m/s or km/h), got {text!r}",
         ) from None
-    speeds = _speeds(_to_m_s(values, unit, "km/h"))
+    speeds = check_speeds(to_m_s(values, unit, "km/h"))
     if unit is None:  # after the checks: a bad list is named first
         validation.deprecated(
             "cli.impact.speeds",

@@ -10,7 +10,14 @@ import argparse
 
 from .._core import __version__
 from ..paper import SETTLE
-from ._options import _add_common_run_options, _Axis, _count, _number, _pair, add_model_options
+from ._options import (
+    AxisAction,
+    add_common_run_options,
+    add_model_options,
+    finite_number,
+    number_pair,
+    positive_count,
+)
 
 __all__ = ["build_parser"]
 
@@ -49,13 +56,13 @@ def build_parser() -> argparse.ArgumentParser:
         "matplotlib: pip install 'wheelrail[plot]'.",
     )
     rep.add_argument("--out", required=True, metavar="DIR", help="output directory (created)")
-    _add_common_run_options(rep, duration=0.11, seed=1)
+    add_common_run_options(rep, duration=0.11, seed=1)
     rep.add_argument(
-        "--settle", type=_number, default=None, metavar="T",
+        "--settle", type=finite_number, default=None, metavar="T",
         help="start-up time excluded from statistics and spectra, s (default: 0.01)",
     )  # fmt: skip
     rep.add_argument(
-        "--fade-in", type=_number, default=None, metavar="T",
+        "--fade-in", type=finite_number, default=None, metavar="T",
         help="raised-cosine fade-in of the roughness, s (default: 0.005)",
     )  # fmt: skip
     rep.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
@@ -80,18 +87,18 @@ def build_parser() -> argparse.ArgumentParser:
         "option (defaults: the paper's values).",
     )
     add_model_options(sim, sleepers=True)
-    _add_common_run_options(sim, duration=0.11, seed=1)
+    add_common_run_options(sim, duration=0.11, seed=1)
     r = sim.add_argument_group("roughness")
     r.add_argument(
-        "--fade-in", type=_number, default=0.0, metavar="T",
+        "--fade-in", type=finite_number, default=0.0, metavar="T",
         help="raised-cosine fade-in of the roughness, s (default: 0, none)",
     )  # fmt: skip
     r.add_argument(
-        "--bandwidth", type=_number, default=5.0,
+        "--bandwidth", type=finite_number, default=5.0,
         help="narrow-band line spacing, Hz (default: 5, the paper's)",
     )  # fmt: skip
     r.add_argument(
-        "--cutoff", type=_number, default=50.0,
+        "--cutoff", type=finite_number, default=50.0,
         help="lines below this frequency are zero, Hz (default: 50, the paper's)",
     )  # fmt: skip
     o = sim.add_argument_group("output")
@@ -102,7 +109,7 @@ def build_parser() -> argparse.ArgumentParser:
         "(default: all; time, roughness and in_contact always)",
     )  # fmt: skip
     o.add_argument(
-        "--every", type=_count, default=1, metavar="K",
+        "--every", type=positive_count, default=1, metavar="K",
         help="keep every K-th sample of the series (default: 1); statistics use every step",
     )  # fmt: skip
 
@@ -118,18 +125,19 @@ def build_parser() -> argparse.ArgumentParser:
         "band_percentiles.png).",
     )
     ens.add_argument(
-        "-n", "--realisations", type=_count, default=1000, help="realisations (default: 1000)"
+        "-n", "--realisations", type=positive_count, default=1000,
+        help="realisations (default: 1000)",
     )  # fmt: skip
     ens.add_argument("--out", required=True, metavar="DIR", help="output directory (created)")
     add_model_options(ens, sleepers=True)
-    _add_common_run_options(ens, duration=0.11, seed=0)
+    add_common_run_options(ens, duration=0.11, seed=0)
     e = ens.add_argument_group("ensemble")
     e.add_argument(
-        "--settle", type=_number, default=SETTLE, metavar="T",
+        "--settle", type=finite_number, default=SETTLE, metavar="T",
         help=f"start of the statistics window, s (default: {SETTLE:g})",
     )  # fmt: skip
-    e.add_argument("--workers", type=_count, help="threads (default: all cores)")
-    e.add_argument("--chunk", type=_count, help="realisations per chunk (a progress step)")
+    e.add_argument("--workers", type=positive_count, help="threads (default: all cores)")
+    e.add_argument("--chunk", type=positive_count, help="realisations per chunk (a progress step)")
     e.add_argument("--plot", action="store_true", help="also write band_percentiles.png")
     e.add_argument("--quiet", action="store_true", help="no progress bar on stderr")
     # ------------------------------------------------------------------------------- impact
@@ -145,18 +153,22 @@ def build_parser() -> argparse.ArgumentParser:
     )
     d = imp.add_argument_group("defect (one of)")
     x = d.add_mutually_exclusive_group(required=True)
-    x.add_argument("--flat", type=_number, metavar="L", help="wheel flat of length L, m")
-    x.add_argument("--dip", type=_pair, metavar="D,L", help="rail cosine dip: depth,length, m")
-    x.add_argument("--step", type=_number, metavar="H", help="rail joint step, m (+ up, - down)")
+    x.add_argument("--flat", type=finite_number, metavar="L", help="wheel flat of length L, m")
+    x.add_argument(
+        "--dip", type=number_pair, metavar="D,L", help="rail cosine dip: depth,length, m"
+    )
+    x.add_argument(
+        "--step", type=finite_number, metavar="H", help="rail joint step, m (+ up, - down)"
+    )
     x.add_argument("--profile", metavar="CSV", help="a measured profile (Profile.from_csv)")
     d.add_argument(
         "--shape", choices=("new", "rounded"), default="new", help="wheel flat shape (default: new)"
     )  # fmt: skip
     d.add_argument(
-        "--depth", type=_number, default=None, help="rounded flat depth, m (default: L^2/16R)"
+        "--depth", type=finite_number, default=None, help="rounded flat depth, m (default: L^2/16R)"
     )  # fmt: skip
     d.add_argument(
-        "--flat-radius", type=_number, default=None,
+        "--flat-radius", type=finite_number, default=None,
         help="R of the wheel for the flat and the trajectory, m (default: a --profile's own "
         "period / 2 pi, else 0.46)",
     )  # fmt: skip
@@ -170,8 +182,10 @@ def build_parser() -> argparse.ArgumentParser:
         help="START:STOP:STEP (inclusive) or a comma list, with its unit: 10:200:10km/h, "
         "3:50:1m/s (default: 10:200:10km/h; a bare list is km/h today, m/s in future)",
     )  # fmt: skip
-    r.add_argument("--dt", type=_number, default=1e-6, help="time step, s (default: 1e-6)")
-    r.add_argument("--workers", type=_count, default=None, help="threads (default: all cores)")
+    r.add_argument("--dt", type=finite_number, default=1e-6, help="time step, s (default: 1e-6)")
+    r.add_argument(
+        "--workers", type=positive_count, default=None, help="threads (default: all cores)"
+    )
     imp.add_argument("--out", required=True, metavar="DIR", help="output directory (created)")
     imp.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
     add_model_options(imp, speed=False)
@@ -192,20 +206,20 @@ def build_parser() -> argparse.ArgumentParser:
         "fixes the parameter. The axes are in the order given.",
     )
     swp.add_argument(
-        "-n", "--realisations", type=_count, default=20,
+        "-n", "--realisations", type=positive_count, default=20,
         help="realisations per grid point (default: 20)",
     )  # fmt: skip
     swp.add_argument("--out", required=True, metavar="DIR", help="output directory (created)")
     swp.add_argument(
-        "--grid", action=_Axis, metavar="NAME=VALUES", default=None,
+        "--grid", action=AxisAction, metavar="NAME=VALUES", default=None,
         help="an axis of any wheel.<field> or contact.<field> (or offset, load, speed, "
         "lateral); repeatable",
     )  # fmt: skip
     add_model_options(swp, axes=True, sleepers=True)
-    _add_common_run_options(swp, duration=0.11, seed=0)
+    add_common_run_options(swp, duration=0.11, seed=0)
     e = swp.add_argument_group("sweep")
     e.add_argument(
-        "--settle", type=_number, default=None, metavar="T",
+        "--settle", type=finite_number, default=None, metavar="T",
         help="start of the statistics window, s (default: the ensemble's, 0.01)",
     )  # fmt: skip
     e.add_argument(
@@ -213,7 +227,7 @@ def build_parser() -> argparse.ArgumentParser:
         help="seeds: each grid point its own (point, default) or the same phases at every "
         "point (common random numbers)",
     )  # fmt: skip
-    e.add_argument("--workers", type=_count, help="threads (default: all cores)")
+    e.add_argument("--workers", type=positive_count, help="threads (default: all cores)")
     e.add_argument("--no-figures", action="store_true", help="skip sweep.png")
     e.add_argument("--quiet", action="store_true", help="no progress on stderr")
     parser.set_defaults(

@@ -62,7 +62,7 @@ _NODES = 400
 _positive = validation.positive
 
 
-def _cnossos_table():
+def cnossos_rows():
     """(wavelengths m (descending), {(axle load N, diameter m): levels dB})."""
     text = resources.files("wheelrail").joinpath("data").joinpath("cnossos_contact_filter.csv")
     rows = [line for line in text.read_text("utf-8").splitlines() if not line.startswith("#")]
@@ -93,7 +93,7 @@ def cnossos_table():
     >>> sorted(cols)[0], float(cols[(100e3, 0.92)][-1])
     ((25000.0, 0.92), -30.2)
     """
-    wl, cols = _cnossos_table()
+    wl, cols = cnossos_rows()
     return wl.copy(), {k: v.copy() for k, v in cols.items()}
 
 
@@ -122,7 +122,7 @@ def _cnossos(wavelengths, load, wheel_radius):
         )
     axle = min(max(axle, lo_l), hi_l)
     diameter = min(max(diameter, lo_d), hi_d)
-    nominal, cols = _cnossos_table()
+    nominal, cols = cnossos_rows()
     centres = _exact_centre(nominal)
     # shortest band's lower edge: below it the table says nothing
     shortest = centres[-1] * 10.0 ** (-0.05)

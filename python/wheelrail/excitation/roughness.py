@@ -56,7 +56,7 @@ _WAVELENGTH_SPEED = 1000.0
 _CENTRE_TOLERANCE = 0.02
 
 
-def _vector(name, value):
+def checked_vector(name, value):
     return validation.finite_array(name, value, ndim=1, min_size=1)
 
 
@@ -145,7 +145,7 @@ class RoughnessSpectrum:
             )
         if not np.array_equal(bands, raw):
             raise validation.error("bands", f"expected integers, got {raw.tolist()}")
-        levels = _vector("levels", self.levels)
+        levels = checked_vector("levels", self.levels)
         if levels.size != bands.size:
             raise validation.error(
                 "levels", f"expected one level per band ({bands.size}), got {levels.size} values"
@@ -190,7 +190,7 @@ class RoughnessSpectrum:
             If ``frequencies`` are not ascending, distinct, consecutive band centres, a level is
             not finite, or ``speed`` is not finite and positive.
         """
-        frequencies = _vector("frequencies", frequencies)
+        frequencies = checked_vector("frequencies", frequencies)
         speed = validation.positive("speed", speed)
         if frequencies.size > 1 and np.any(np.diff(frequencies) < 0.0):
             if np.unique(frequencies).size == frequencies.size:
@@ -229,7 +229,7 @@ class RoughnessSpectrum:
             If ``wavelengths`` are not descending, distinct, consecutive band centres or a level
             is not finite.
         """
-        wavelengths = _vector("wavelengths", wavelengths)
+        wavelengths = checked_vector("wavelengths", wavelengths)
         if wavelengths.size > 1 and np.any(np.diff(wavelengths) > 0.0):
             if np.unique(wavelengths).size == wavelengths.size:
                 raise validation.error(

@@ -20,7 +20,7 @@ import scipy.fft
 from scipy.interpolate import CubicSpline
 
 from .. import _validation as validation
-from .roughness import CORRUGATED_140, DEFAULT_SPEED, RoughnessSpectrum, _vector
+from .roughness import CORRUGATED_140, DEFAULT_SPEED, RoughnessSpectrum, checked_vector
 
 __all__ = [
     "from_profile",
@@ -220,7 +220,7 @@ def synthesise(amplitudes, phases, n):
     >>> (np.round(r, 12) + 0.0).tolist()  # + 0.0 turns -0.0 into 0.0
     [1.0, 0.0, -1.0, 0.0, 1.0, 0.0, -1.0, 0.0]
     """
-    amplitudes = _vector("amplitudes", amplitudes)
+    amplitudes = checked_vector("amplitudes", amplitudes)
     phases = np.asarray(phases, dtype=float)
     if phases.ndim < 1 or phases.shape[-1] != amplitudes.size:
         raise validation.error(
@@ -401,8 +401,8 @@ def from_profile(x, r, speed, dt):
     >>> series.shape  # 1 m at 0.8 mm per step
     (1251,)
     """
-    x = _vector("x", x)
-    r = _vector("r", r)
+    x = checked_vector("x", x)
+    r = checked_vector("r", r)
     if x.size != r.size:
         raise validation.error("r", f"expected the length of x ({x.size}), got {r.size} values")
     if x.size < 2:

@@ -36,12 +36,12 @@ def require_matplotlib():
     return Figure
 
 
-def _figure(**kwargs):
+def figure(**kwargs):
     Figure = require_matplotlib()
     return Figure(layout="constrained", **kwargs)
 
 
-def _save(fig, out_dir: str, name: str) -> str:
+def save(fig, out_dir: str, name: str) -> str:
     """Save as a 256-colour PNG (line plots lose nothing visible; files ~3x smaller)."""
     from PIL import Image  # a dependency of matplotlib
 
@@ -54,7 +54,7 @@ def _save(fig, out_dir: str, name: str) -> str:
     return path
 
 
-def _band_axis(ax) -> None:
+def band_axis(ax) -> None:
     ax.set_xscale("log")
     ax.set_xticks(_TICKS)
     ax.set_xticklabels([f"{t:g}" if t < 1000 else f"{t / 1000:g}k" for t in _TICKS])

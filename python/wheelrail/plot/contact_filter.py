@@ -6,7 +6,7 @@ import math
 
 import numpy as np
 
-from ..excitation.contact_filters import CNOSSOS_AXLE_LOADS, _cnossos_table, contact_filter
+from ..excitation.contact_filters import CNOSSOS_AXLE_LOADS, cnossos_rows, contact_filter
 
 __all__ = ["plot_filters"]
 
@@ -28,7 +28,7 @@ def plot_filters(ax=None):
         fig, ax = plt.subplots(figsize=(7, 4.2), constrained_layout=True)
     else:
         fig = ax.figure
-    wl, cols = _cnossos_table()
+    wl, cols = cnossos_rows()
     fine = np.logspace(math.log10(0.8e-3), math.log10(0.5), 300)
     for i, axle in enumerate(CNOSSOS_AXLE_LOADS):
         colour = f"C{i}"

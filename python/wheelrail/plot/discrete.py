@@ -14,13 +14,13 @@ from typing import Any
 
 import numpy as np
 
+from .. import _validation as validation
 from ..excitation.roughness import CORRUGATED_140
 from ..excitation.synthesis import generate
 from ..paper import SPEED
 from ..simulation.run import simulate
 from ..track.discrete import DiscreteTrack, pinned_pinned_frequency
 from ..track.moving import MOVING_FMAX
-from ..track.receptance import _frequencies
 
 __all__ = [
     "plot_discrete_paper_case",
@@ -223,7 +223,7 @@ def plot_discrete_receptance(
         raise ImportError(
             "plot_discrete_receptance needs matplotlib: pip install 'wheelrail[plot]'"
         ) from exc
-    freq = np.geomspace(50.0, 5000.0, 600) if f is None else _frequencies(f).ravel()
+    freq = np.geomspace(50.0, 5000.0, 600) if f is None else validation.frequencies(f).ravel()
     t = DiscreteTrack() if track is None else track
     fig = Figure(figsize=(9, 6.5), layout="constrained")
     mag, ph = fig.subplots(2, 1, sharex=True)
@@ -274,7 +274,7 @@ def plot_viscous_receptance(
         raise ImportError(
             "plot_viscous_receptance needs matplotlib: pip install 'wheelrail[plot]'"
         ) from exc
-    freq = np.geomspace(50.0, 5000.0, 600) if f is None else _frequencies(f).ravel()
+    freq = np.geomspace(50.0, 5000.0, 600) if f is None else validation.frequencies(f).ravel()
     t = DiscreteTrack() if track is None else track
     fig = Figure(figsize=(9, 8), layout="constrained")
     mag, diff, ph = fig.subplots(3, 1, sharex=True, height_ratios=(3, 1.5, 2))

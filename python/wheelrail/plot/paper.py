@@ -24,7 +24,7 @@ from ..excitation.synthesis import generate, period_samples
 from ..simulation.cases import CASES, WINDOW, settled
 from ..track.fitting import fit_track
 from ..track.receptance import lateral_receptances, table2_response, vertical_receptance
-from ._matplotlib import _band_axis, _figure, _save, require_matplotlib
+from ._matplotlib import band_axis, figure, require_matplotlib, save
 
 __all__ = ["FIGURES", "write_figures"]
 
@@ -51,7 +51,7 @@ def receptance_figures(out_dir: str) -> list[str]:
     fitted = fit_track(f, alpha_v, ll, lt, tt)
     paths = []
     for number, key, title, unit in _RECEPTANCES:
-        fig = _figure(figsize=(7.0, 5.6))
+        fig = figure(figsize=(7.0, 5.6))
         mag, ph = fig.subplots(2, 1, sharex=True, gridspec_kw={"height_ratios": (3, 2)})
         tf = getattr(fitted, key)
         curves = [
@@ -79,7 +79,7 @@ def receptance_figures(out_dir: str) -> list[str]:
         for ax in (mag, ph):
             ax.grid(True, which="both", alpha=0.3)
         ph.set_xlim(f[0], f[-1])
-        paths.append(_save(fig, out_dir, f"fig{number:02d}_{key}_receptance.png"))
+        paths.append(save(fig, out_dir, f"fig{number:02d}_{key}_receptance.png"))
     return paths
 
 
@@ -88,7 +88,7 @@ def roughness_figure(out_dir: str, repro, spectrum: RoughnessSpectrum) -> str:
     """Figure 7: the roughness spectrum (representative, not the paper's data)."""
     p = repro.parameters
     dt = p["dt"]
-    fig = _figure(figsize=(7.0, 4.2))
+    fig = figure(figsize=(7.0, 4.2))
     ax = fig.subplots()
     centres = spectrum.centre_frequencies(p["speed"])
     ax.plot(centres, spectrum.levels, "o-", color="C0", lw=2, label=f"{p['spectrum']} (input)")
@@ -104,7 +104,7 @@ def roughness_figure(out_dir: str, repro, spectrum: RoughnessSpectrum) -> str:
     except Exception:  # a very short run resolves no 50 Hz band
         c, lev = third_octave(part, dt, reference=1e-6, fmax=5000, window="hann")
     ax.plot(c, lev, "s--", color="C1", ms=4, lw=1, label="simulated record (after settling, Hann)")
-    _band_axis(ax)
+    band_axis(ax)
     ax.set_ylabel("roughness level, dB re 1 \u00b5m")
     if spectrum is CORRUGATED_140:
         what = "representative corrugated rail + cast-iron block-braked wheel, NOT the paper's data"
@@ -114,7 +114,7 @@ def roughness_figure(out_dir: str, repro, spectrum: RoughnessSpectrum) -> str:
         f"Figure 7: roughness spectrum at {p['speed'] * 3.6:.0f} km/h\n{what}", fontsize=10
     )
     ax.legend(fontsize=9, loc="lower center")
-    return _save(fig, out_dir, "fig07_roughness_spectrum.png")
+    return save(fig, out_dir, "fig07_roughness_spectrum.png")
 
 
 # ------------------------------------------------------------------------ Figures 8-10
@@ -139,7 +139,7 @@ def time_history_figure(out_dir: str, repro, case) -> str:
     res = repro.results[case.key]
     w = _window(res, repro.parameters["settle"])
     t = res.time[w] * 1e3
-    fig = _figure(figsize=(8.0, 9.0))
+    fig = figure(figsize=(8.0, 9.0))
     axes = fig.subplots(4, 1, sharex=True)
     fv = axes[0]
     fv.plot(t, res.vertical_force[w] / 1e3, color="C0", lw=1)
@@ -183,13 +183,13 @@ def time_history_figure(out_dir: str, repro, case) -> str:
         ax.grid(True, alpha=0.3)
         ax.set_title(title, loc="left", fontsize=9)
     axes[-1].set_xlim(t[0], t[-1])
-    return _save(fig, out_dir, f"fig{case.figure:02d}_{case.key}.png")
+    return save(fig, out_dir, f"fig{case.figure:02d}_{case.key}.png")
 
 
 # ----------------------------------------------------------------------------- Figure 11
 def spectra_figure(out_dir: str, repro) -> str:
     """Figure 11: one-third-octave spectra of forces and displacements, delta = 10 and 30 mm."""
-    fig = _figure(figsize=(10.0, 7.5))
+    fig = figure(figsize=(10.0, 7.5))
     axes = fig.subplots(2, 2, sharex=True)
     for col, key in enumerate(("d10_w100", "d30_w100")):
         s = repro.spectra[key]
@@ -211,7 +211,7 @@ def spectra_figure(out_dir: str, repro) -> str:
         ax.set_title(f"({'cd'[col]}) displacements, {case.label}", fontsize=10)
         ax.legend(fontsize=8, loc="lower left")
     for ax in axes.flat:
-        _band_axis(ax)
+        band_axis(ax)
     for ax in axes[0]:
         ax.set_xlabel("")
     for row in axes:  # same level scale left and right, so the offsets compare by eye
@@ -225,7 +225,7 @@ def spectra_figure(out_dir: str, repro) -> str:
         f"(t = {p['settle']:g}-{p['duration']:g} s, Hann window)",
         fontsize=11,
     )
-    return _save(fig, out_dir, "fig11_spectra.png")
+    return save(fig, out_dir, "fig11_spectra.png")
 
 
 # ----------------------------------------------------------------------------- Figure 12
@@ -236,7 +236,7 @@ def lateral_off_figure(out_dir: str, repro) -> str:
     settle = repro.parameters["settle"]
     w = _window(off, settle)
     t = off.time[w] * 1e3
-    fig = _figure(figsize=(8.0, 3.8))
+    fig = figure(figsize=(8.0, 3.8))
     ax = fig.subplots()
     ax.plot(t, (off.rail_lateral[w] - off.rail_lateral[0]) * 1e6, "-", color="C3", lw=1,
             label="lateral force set to zero (Figure 12)")  # fmt: skip
@@ -248,7 +248,7 @@ def lateral_off_figure(out_dir: str, repro) -> str:
     ax.grid(True, alpha=0.3)
     ax.legend(fontsize=9, loc="upper right")
     ax.set_title("Figure 12: \u03b4 = 30 mm, W = 100 kN, lateral rail displacement", fontsize=11)
-    return _save(fig, out_dir, "fig12_lateral_off.png")
+    return save(fig, out_dir, "fig12_lateral_off.png")
 
 
 #: The figures :func:`write_figures` writes, in order (one progress step each).

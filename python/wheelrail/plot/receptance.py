@@ -14,10 +14,9 @@ from typing import Any
 
 import numpy as np
 
+from .. import _validation as validation
 from ..track.receptance import (
     TrackParameters,
-    _frequencies,
-    _params,
     lateral_receptances,
     table2_response,
     vertical_receptance,
@@ -68,8 +67,12 @@ def plot_receptances(
         raise ImportError(
             "plot_receptances needs matplotlib: pip install 'wheelrail[plot]'"
         ) from exc
-    freq = np.geomspace(50.0, 5000.0, 400) if f is None else _frequencies(f).ravel()
-    p = _params(params)
+    freq = np.geomspace(50.0, 5000.0, 400) if f is None else validation.frequencies(f).ravel()
+    p = (
+        TrackParameters()
+        if params is None
+        else validation.instance("params", params, TrackParameters)
+    )
     ll, lt, tt = lateral_receptances(freq, p, web=web)
     curves = [
         ("vertical", r"$\alpha_v$ (Figure 2)", vertical_receptance(freq, p), "m/N"),

@@ -12,7 +12,7 @@ import numpy as np
 from ..wheel.modes import WheelModes
 from ..wheel.parameters import Wheel
 from ..wheel.receptance import wheel_receptances
-from ._matplotlib import _figure, _save
+from ._matplotlib import figure, save
 
 __all__ = [
     "comparison_figure",
@@ -28,7 +28,7 @@ _MARKERS = {"axial": "o", "radial": "s", "circumferential": "^"}
 def modes_figure(out_dir: str, fe, title: str) -> str:
     """(a) the section, its mesh, clamp and contact; (b) natural frequency against the number of
     nodal diameters, marker by character, label the number of nodal circles."""
-    fig = _figure(figsize=(11.0, 5.0))
+    fig = figure(figsize=(11.0, 5.0))
     sec, freq = fig.subplots(1, 2, gridspec_kw={"width_ratios": (1.0, 1.5)})
     p = fe.points * 1e3
     sec.triplot(p[:, 1], p[:, 0], fe.triangles, color="0.6", lw=0.4)
@@ -70,7 +70,7 @@ def modes_figure(out_dir: str, fe, title: str) -> str:
     freq.set_xticks(range(0, int(m.nodal_diameters.max()) + 1))
     freq.legend(loc="upper left", fontsize=8)
     freq.grid(True, alpha=0.3)
-    return _save(fig, out_dir, "wheel_920_modes.png")
+    return save(fig, out_dir, "wheel_920_modes.png")
 
 
 def shapes_figure(out_dir: str, fe, count: int = 12) -> str:
@@ -81,7 +81,7 @@ def shapes_figure(out_dir: str, fe, count: int = 12) -> str:
     order = order[np.argsort(m.frequencies[order])]
     cols = 6
     rows = -(-len(order) // cols)
-    fig = _figure(figsize=(2.0 * cols, 2.6 * rows))
+    fig = figure(figsize=(2.0 * cols, 2.6 * rows))
     axes = np.atleast_1d(fig.subplots(rows, cols)).ravel()
     p = fe.points
     loop = np.append(fe.boundary, fe.boundary[0])
@@ -112,7 +112,7 @@ def shapes_figure(out_dir: str, fe, count: int = 12) -> str:
         "mode shapes in the (z, r) section (cos n theta family, at the contact's angle)",
         fontsize=10,
     )
-    return _save(fig, out_dir, "wheel_920_shapes.png")
+    return save(fig, out_dir, "wheel_920_shapes.png")
 
 
 def receptance_figure(
@@ -132,7 +132,7 @@ def receptance_figure(
     f = np.unique(np.concatenate([base, near]))  # sample each peak at its resonance
     flexible = wheel_receptances(f, Wheel(modes=modes))
     rigid = wheel_receptances(f, Wheel())
-    fig = _figure(figsize=(7.5, 8.5))
+    fig = figure(figsize=(7.5, 8.5))
     axes = fig.subplots(3, 1, sharex=True)
     titles = (
         "vertical (radial) H_vv",
@@ -150,18 +150,18 @@ def receptance_figure(
         ax.legend(loc="upper right", fontsize=8)
     axes[-1].set_xlabel("frequency, Hz")
     axes[-1].set_xlim(fmin, fmax)
-    return _save(fig, out_dir, "wheel_920_receptances.png")
+    return save(fig, out_dir, "wheel_920_receptances.png")
 
 
 def comparison_figure(out_dir: str, comparison) -> str:
     """One-third-octave spectra of f_v, f_l and y_r (columns) for each case (rows), rigid wheel
     dashed, flexible wheel solid (a :class:`wheelrail.studies.wheel_comparison.WheelComparison`)."""
-    from ._matplotlib import _band_axis
+    from ._matplotlib import band_axis
 
     series = (("vertical_force", "f_v, dB re 1 N"), ("lateral_force", "f_l, dB re 1 N"),
               ("rail_lateral", "y_r, dB re 1 um"))  # fmt: skip
     keys = list(comparison.labels)
-    fig = _figure(figsize=(12.0, 2.6 * len(keys) + 0.6))
+    fig = figure(figsize=(12.0, 2.6 * len(keys) + 0.6))
     axes = np.atleast_2d(fig.subplots(len(keys), 3, sharex=True))
     c = comparison.centres
     for row, key in zip(axes, keys):
@@ -169,12 +169,12 @@ def comparison_figure(out_dir: str, comparison) -> str:
             ax.semilogx(c, comparison.rigid[key][name], "k--", lw=1.2, label="rigid wheel")
             ax.semilogx(c, comparison.flexible[key][name], "C0-", lw=1.5, label="flexible wheel")
             ax.set_ylabel(unit)
-            _band_axis(ax)
+            band_axis(ax)
             change = comparison.overall_change(name)[key]
             what = "zero in both" if change is None else f"{change:+.1f} dB overall"
             ax.set_title(f"{comparison.labels[key]}: {what}", fontsize=9)
         row[0].legend(loc="lower left", fontsize=8)
-    return _save(fig, out_dir, "wheel_flexible_spectra.png")
+    return save(fig, out_dir, "wheel_flexible_spectra.png")
 
 
 def wheel_figure(out_dir: str, wheel=None, *, name: str = "flexible_wheel.png") -> str:
@@ -206,7 +206,7 @@ def wheel_figure(out_dir: str, wheel=None, *, name: str = "flexible_wheel.png") 
             )
         )
     f = np.geomspace(100.0, 5000.0, 1500)
-    fig = _figure(figsize=(10, 4))
+    fig = figure(figsize=(10, 4))
     ax1, ax2 = fig.subplots(1, 2)
     rigid = wheel_receptances(f, Wheel())
     flex = wheel_receptances(f, wheel)
@@ -229,4 +229,4 @@ def wheel_figure(out_dir: str, wheel=None, *, name: str = "flexible_wheel.png") 
     ax2.set(xlabel="frequency, Hz", ylabel="force per roughness, N/m",
             title="(b) linear model, forces per roughness")  # fmt: skip
     ax2.legend(fontsize=7)
-    return _save(fig, out_dir, name)
+    return save(fig, out_dir, name)

@@ -9,8 +9,8 @@ from typing import Any
 
 from .._core import InputError  # noqa: F401  (the doctests' name)
 from .._validation import (
-    _fail,
     boolean,
+    error,
     instance,
     load,
     offset,
@@ -74,7 +74,7 @@ def radius(w: Wheel, c: Contact) -> Contact:
     if w.radius == DEFAULT_RADIUS or w.radius == c.wheel_radius:
         return c
     if c.wheel_radius != DEFAULT_RADIUS:
-        raise _fail(
+        raise error(
             "wheel.radius",
             f"disagrees with contact.wheel_radius = {c.wheel_radius} m (the same radius, "
             f"Wheel.radius its one spelling): give one, got {w.radius} m",
@@ -110,7 +110,7 @@ def refuse_discrete(value: Any, where: str, instead: str) -> None:
     f() needs a wheelrail.TrackModel (rational transfer function
     """
     if isinstance(value, DiscreteTrack):
-        raise _fail(
+        raise error(
             "track",
             f"{where} needs a wheelrail.TrackModel (rational transfer functions of the rail at "
             f"the contact); a DiscreteTrack (the rail on discrete sleepers) is taken by "

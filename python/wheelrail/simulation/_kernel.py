@@ -4,8 +4,9 @@ kernel's arguments, the continuous and the moving-contact runs, and the stabilit
 from __future__ import annotations
 
 import functools
+from collections.abc import Mapping
 from dataclasses import fields
-from typing import Any
+from typing import Any, TypedDict
 
 import numpy as np
 
@@ -20,6 +21,41 @@ from . import _checks
 from .result import OUTPUTS, SimulationResult, settle_index
 
 
+class KernelContact(TypedDict):
+    """The contact's constants as the kernel reads them (``src/python.rs``): the fields of
+    :class:`~wheelrail.Contact`, floats but for the creep law's name."""
+
+    hertz_constant: float
+    youngs_modulus: float
+    poisson_ratio: float
+    head_height: float
+    small_mass: float
+    lateral_stiffness_ratio: float
+    creep_law: str
+    creep_coefficient: float
+    wheel_radius: float
+
+
+class KernelArgs(TypedDict):
+    """The ``model=`` argument of every kernel entry point (:func:`wheelrail._core.simulate`,
+    ``simulate_moving``, ``ensemble``, ``stability_limit``, ...): the checked model laid out by
+    :func:`kernel_args`.  ``tests/test_api_grammar.py`` checks that these are the keys the
+    kernel reads."""
+
+    #: (padded numerator, denominator without its leading 1) of each Table 2 transfer function
+    track: list[tuple[list[float], list[float]]]
+    realisation: str
+    load: float
+    offset: float
+    speed: float
+    lateral: bool
+    #: (vertical mass, lateral mass), kg
+    wheel: tuple[float, float]
+    #: (frequencies, damping, modal_mass, vertical, lateral) of the modes the contact sees
+    wheel_modes: tuple[list[float], ...] | None
+    contact: KernelContact
+
+
 @functools.lru_cache(maxsize=1)
 def _paper_track() -> TrackModel:
     # TrackModel is immutable; building it (and checking its poles) costs ~0.4 ms, so the default
@@ -27,7 +63,7 @@ def _paper_track() -> TrackModel:
     return TrackModel.paper()
 
 
-def _discrete_track(track, position, moving) -> tuple[DiscreteTrack | None, bool]:
+def discrete_track(track, position, moving) -> tuple[DiscreteTrack | None, bool]:
     """The :class:`DiscreteTrack` in ``track`` (None for the continuous track) and ``moving``
     checked; ``position`` and ``moving`` apply to a discrete track only (``position`` itself is
     checked against the track's path, :func:`wheelrail.track.moving.contact_path`)."""
@@ -41,9 +77,9 @@ def _discrete_track(track, position, moving) -> tuple[DiscreteTrack | None, bool
     return discrete, validation.boolean("moving", moving)
 
 
-def _kernel_args(
+def kernel_args(
     load, offset, speed, lateral, track, wheel, contact
-) -> tuple[dict[str, Any], tuple[TrackModel, Wheel, Contact]]:
+) -> tuple[KernelArgs, tuple[TrackModel, Wheel, Contact]]:
     """Check the model arguments (:func:`wheelrail.simulation._checks.model`, the kernel's rules
     plus the
     units checks) and lay them out for the kernel."""
@@ -61,7 +97,7 @@ def _kernel_args(
     return _layout(load, offset, speed, lateral, track, wheel, contact), (track, wheel, contact)
 
 
-def _layout(load, offset, speed, lateral, track, wheel, contact) -> dict[str, Any]:
+def _layout(load, offset, speed, lateral, track, wheel, contact) -> KernelArgs:
     """The kernel's model dictionary from checked arguments."""
     # The modes the contact sees (split for rotation at this speed); the kernel steps plain modes.
     modes = wheel.contact_modes(speed)
@@ -73,27 +109,28 @@ def _layout(load, offset, speed, lateral, track, wheel, contact) -> dict[str, An
             for name in ("frequencies", "damping", "modal_mass", "vertical", "lateral")
         )
     )
-    return {
-        "track": [
+    contact_constants: Any = {
+        f.name: getattr(contact, f.name)
+        if f.name == "creep_law"
+        else float(getattr(contact, f.name))
+        for f in fields(contact)
+    }
+    return KernelArgs(
+        track=[
             (tf.padded_numerator.tolist(), tf.a[1:].tolist()) for tf in track.transfer_functions()
         ],
-        "realisation": track.realisation,
-        "load": float(load),
-        "offset": float(offset),
-        "speed": float(speed),
-        "lateral": bool(lateral),
-        "wheel": (float(wheel.vertical_mass), float(wheel.lateral_mass)),
-        "wheel_modes": wheel_modes,
-        "contact": {
-            f.name: getattr(contact, f.name)
-            if f.name == "creep_law"
-            else float(getattr(contact, f.name))
-            for f in fields(contact)
-        },
-    }
+        realisation=track.realisation,
+        load=float(load),
+        offset=float(offset),
+        speed=float(speed),
+        lateral=bool(lateral),
+        wheel=(float(wheel.vertical_mass), float(wheel.lateral_mass)),
+        wheel_modes=wheel_modes,
+        contact=contact_constants,
+    )
 
 
-def _result(
+def simulation_result(
     out, time, r, dt, every, settle, args, track, wheel, contact, **extra
 ) -> SimulationResult:
     """The :class:`SimulationResult` of a kernel run: its output dict ``out`` (the kept series
@@ -120,8 +157,8 @@ def _result(
     )
 
 
-def _moving_run(
-    track, dt, args, limit, position, moving, samples
+def moving_run(
+    track, dt, args: Mapping[str, Any], limit, position, moving, samples
 ) -> tuple[float, float, dict[str, Any], bool]:
     """The moving kernel's inputs for a run of ``samples`` on a discrete track: the contact's
     start ``s_0`` (m, its path checked to stay between the end zones), its speed along the rail,
@@ -174,12 +211,12 @@ def rail_modes_limit(track: DiscreteTrack) -> float:
     return float(limits.min()) if limits.size else float("inf")
 
 
-def _simulate_discrete(
+def simulate_discrete(
     r, dt, args, track, wheel, contact, limit, names, every, settle, position, moving
 ) -> SimulationResult:
     """:func:`simulate` on a :class:`~wheelrail.track.discrete.DiscreteTrack`
     (``src/moving.rs``)."""
-    s0, path_speed, modes, check = _moving_run(track, dt, args, limit, position, moving, r.size)
+    s0, path_speed, modes, check = moving_run(track, dt, args, limit, position, moving, r.size)
     out = _core.simulate_moving(
         r,
         dt,
@@ -194,7 +231,7 @@ def _simulate_discrete(
     )
     origin = float(track.sleeper_positions[track.central_bay])
     time = np.arange(0, r.size, every, dtype=np.float64) * dt
-    return _result(
+    return simulation_result(
         out,
         time,
         r,
@@ -209,7 +246,7 @@ def _simulate_discrete(
     )
 
 
-def _outputs(outputs):
+def checked_outputs(outputs) -> tuple[str, ...] | None:
     """The names of ``outputs=`` (None: all), or InputError naming ``outputs``."""
     if outputs is None:
         return None
@@ -230,14 +267,31 @@ def _outputs(outputs):
     return tuple(dict.fromkeys(names + ("in_contact",)))
 
 
-def _every(every):
+def checked_every(every) -> int:
     every = validation.integer("every", every, minimum=1)
     return int(every)
 
 
 @functools.lru_cache(maxsize=256)
-def _stability_limit(track, wheel, contact, load, offset, speed, lateral) -> float:
+def stability_limit(track, wheel, contact, load, offset, speed, lateral) -> float:
     # Keyed by the (immutable) track object itself, so a key can never refer to a dead object.
     args = _layout(load, offset, speed, lateral, track, wheel, contact)
     limit, _mode = _core.stability_limit(model=args)
     return float(limit)
+
+
+# The earlier private names, kept while other modules still import them.
+_discrete_track = discrete_track
+
+
+def _kernel_args(
+    load, offset, speed, lateral, track, wheel, contact
+) -> tuple[dict[str, Any], tuple[TrackModel, Wheel, Contact]]:
+    """:func:`kernel_args` typed as the plain dictionary it was (for the modules that still
+    import it by this name)."""
+    args, groups = kernel_args(load, offset, speed, lateral, track, wheel, contact)
+    return dict(args), groups
+
+
+_moving_run = moving_run
+_stability_limit = stability_limit

@@ -13,14 +13,14 @@ from .. import _validation as validation
 from ..paper import SETTLE, SPEED
 from ..track.discrete import DiscreteTrack
 from ._kernel import (
-    _discrete_track,
-    _every,
-    _kernel_args,
-    _outputs,
-    _result,
-    _simulate_discrete,
-    _stability_limit,
+    checked_every,
+    checked_outputs,
+    discrete_track,
+    kernel_args,
     rail_modes_limit,
+    simulate_discrete,
+    simulation_result,
+    stability_limit,
 )
 from .result import SimulationResult, settle_index
 
@@ -156,9 +156,9 @@ def simulate(
     True
     """
     # The model first: a units slip in the offset or the speed is named before dt is judged.
-    discrete, moving = _discrete_track(track, position, moving)
+    discrete, moving = discrete_track(track, position, moving)
     # On a discrete track the lateral, cross and torsional blocks are Table 2's.
-    args, (track, wheel, contact) = _kernel_args(
+    args, (track, wheel, contact) = kernel_args(
         load, offset, speed, lateral, None if discrete is not None else track, wheel, contact
     )
     r = np.asarray(roughness)
@@ -171,17 +171,17 @@ def simulate(
     # Contiguous and aligned (an unpickled array can be unaligned, which the kernel refuses).
     r = np.require(r, dtype=np.float64, requirements=["C", "A"])
     dt = validation.real("dt", dt)
-    names = _outputs(outputs)
-    every = _every(every)
+    names = checked_outputs(outputs)
+    every = checked_every(every)
     settle = validation.non_negative("settle", settle)
     # The RK4 stability limit of the linearised model (an eigenvalue problem, ~0.5 ms) depends only
     # on the model, so it is cached; a dt beyond it goes to the kernel's own check, which raises
     # the error with the limit and the limiting mode.
-    limit = _stability_limit(
+    limit = stability_limit(
         track, wheel, contact, args["load"], args["offset"], args["speed"], args["lateral"]
     )
     if discrete is not None:
-        return _simulate_discrete(
+        return simulate_discrete(
             r, dt, args, discrete, wheel, contact, limit, names, every, settle, position, moving
         )
     out = _core.simulate(
@@ -194,7 +194,7 @@ def simulate(
         settle=settle_index(settle, dt) if dt > 0.0 else 0,
     )
     time = np.arange(0, r.size, every, dtype=np.float64) * dt
-    return _result(out, time, r, dt, every, settle, args, track, wheel, contact)
+    return simulation_result(out, time, r, dt, every, settle, args, track, wheel, contact)
 
 
 def stable_time_step(
@@ -224,10 +224,10 @@ def stable_time_step(
     """
     discrete = track if isinstance(track, DiscreteTrack) else None
     # On a discrete track the lateral, cross and torsional blocks are Table 2's (as simulate()).
-    args, (model, wheel, contact) = _kernel_args(
+    args, (model, wheel, contact) = kernel_args(
         load, offset, speed, lateral, None if discrete is not None else track, wheel, contact
     )
-    limit = _stability_limit(
+    limit = stability_limit(
         model, wheel, contact, args["load"], args["offset"], args["speed"], args["lateral"]
     )
     if discrete is not None:

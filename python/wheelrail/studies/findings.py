@@ -128,15 +128,15 @@ class Finding:
             "definition": self.definition,
             "measured": self.measured,
             "result": self.verdict,
-            "values": _jsonable(self.values),
+            "values": jsonable(self.values),
         }
 
 
-def _jsonable(value):
+def jsonable(value):
     if isinstance(value, dict):
-        return {str(k): _jsonable(v) for k, v in value.items()}
+        return {str(k): jsonable(v) for k, v in value.items()}
     if isinstance(value, (list, tuple, np.ndarray)):
-        return [_jsonable(v) for v in value]
+        return [jsonable(v) for v in value]
     if isinstance(value, (bool, np.bool_)):
         return bool(value)
     if isinstance(value, (int, np.integer)):

@@ -58,7 +58,7 @@ _COLUMNS = (
 )
 
 
-def _speeds(value):
+def check_speeds(value):
     try:
         v = np.array(value, dtype=np.float64).ravel()
     except (TypeError, ValueError):
@@ -213,7 +213,7 @@ class ImpactStudy:
         """
         from ..simulation.run import simulate
 
-        speed = float(_speeds([speed])[0])
+        speed = float(check_speeds([speed])[0])
         match = np.flatnonzero(np.isclose(self.speeds, speed, rtol=1e-12, atol=0.0))
         if match.size:
             dt = float(self.time_steps[match[0]])
@@ -273,7 +273,7 @@ class ImpactStudy:
         figure (needs matplotlib).  ``window``: (before, after) the defect's arrival, s."""
         import matplotlib.pyplot as plt
 
-        speeds = _speeds(speeds)
+        speeds = check_speeds(speeds)
         before, after = (0.002, 0.025) if window is None else window
         fig, axes = plt.subplots(2, 1, figsize=(7, 5.5), sharex=True, constrained_layout=True)
         for v in speeds:
@@ -462,7 +462,7 @@ def impact_study(
             "defect",
             f"expected a wheelrail.Profile, got {type(defect).__name__}",
         )
-    v = _speeds(speeds)
+    v = check_speeds(speeds)
     for name, value in (("dt", dt), ("lead", lead), ("tail", tail)):
         validation.positive(name, value)  # s
     if workers is not None:

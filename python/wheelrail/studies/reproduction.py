@@ -44,7 +44,7 @@ from ..simulation.cases import CASES, DEFAULT_FADE_IN, DEFAULT_SETTLE, WINDOW, s
 from ..simulation.result import SimulationResult
 from ..simulation.run import simulate
 from ..track.model import TrackModel
-from .findings import SPECTRUM_BANDS, Finding, _jsonable, band_spectra, evaluate_findings
+from .findings import SPECTRUM_BANDS, Finding, band_spectra, evaluate_findings, jsonable
 
 __all__ = ["reproduce", "Reproduction", "run_cases", "write_summary"]
 
@@ -159,11 +159,11 @@ def write_summary(
     cases = {c.key: {"label": c.label, **_case_statistics(results[c.key], settle)} for c in CASES}
     data = {
         "wheelrail_version": __version__,
-        "parameters": _jsonable(parameters),
+        "parameters": jsonable(parameters),
         "findings": [f.to_dict() for f in findings],
         "passed": sum(f.passed for f in findings),
         "total": len(findings),
-        "cases": _jsonable(cases),
+        "cases": jsonable(cases),
     }
     json_path = os.path.join(out_dir, "summary.json")
     with open(json_path, "w", encoding="utf-8") as handle:

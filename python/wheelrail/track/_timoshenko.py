@@ -15,7 +15,7 @@ The deflection shape functions interpolate the nodal values (1 at their own node
 the other's) and, with ``phi = 0``, reduce to the Hermite cubics:
 
 >>> import numpy as np
->>> nw, nt = _shape(np.array([0.0, 0.5, 1.0]), 2.0, 0.0)
+>>> nw, nt = shape_functions(np.array([0.0, 0.5, 1.0]), 2.0, 0.0)
 >>> (nw.round(3) + 0.0).tolist()
 [[1.0, 0.0, 0.0, 0.0], [0.5, 0.25, 0.5, -0.25], [0.0, 0.0, 1.0, 0.0]]
 """
@@ -29,7 +29,7 @@ import numpy as np
 _GAUSS = np.polynomial.legendre.leggauss(4)
 
 
-def _shape(xi: np.ndarray, le: float, phi: float) -> tuple[np.ndarray, np.ndarray]:
+def shape_functions(xi: np.ndarray, le: float, phi: float) -> tuple[np.ndarray, np.ndarray]:
     """Interdependent shape functions at ``xi = x / le`` in [0, 1] (F&K 1993, eq. 13).
 
     Returns ``(N_w, N_theta)``, each of shape ``(len(xi), 4)``, for the element DOFs
@@ -60,7 +60,7 @@ def _shape(xi: np.ndarray, le: float, phi: float) -> tuple[np.ndarray, np.ndarra
     return nw, nt
 
 
-def _element_stiffness(le: float, EI: float, kGA: float) -> np.ndarray:
+def element_stiffness(le: float, EI: float, kGA: float) -> np.ndarray:
     """Element stiffness matrix (F&K 1993, eq. 17); exact for a statically loaded beam."""
     phi = 12.0 * EI / (kGA * le * le)
     L = le
@@ -74,7 +74,7 @@ def _element_stiffness(le: float, EI: float, kGA: float) -> np.ndarray:
     )
 
 
-def _element_mass(le: float, rhoA: float, rhoI: float, phi: float) -> np.ndarray:
+def element_mass(le: float, rhoA: float, rhoI: float, phi: float) -> np.ndarray:
     """Consistent mass: ``int rho A N_w^T N_w + rho I N_theta^T N_theta dx`` (F&K 1993, eq. 19-21).
 
     Integrated by 4-point Gauss-Legendre quadrature, exact for these degree-6 polynomials, so it
@@ -82,12 +82,12 @@ def _element_mass(le: float, rhoA: float, rhoI: float, phi: float) -> np.ndarray
     """
     t, wts = _GAUSS
     xi = 0.5 * (t + 1.0)
-    nw, nt = _shape(xi, le, phi)
+    nw, nt = shape_functions(xi, le, phi)
     wq = 0.5 * le * wts
     return rhoA * (nw.T * wq) @ nw + rhoI * (nt.T * wq) @ nt
 
 
-def _point_flexibility(xi: float, le: float, EI: float, kGA: float) -> float:
+def point_flexibility(xi: float, le: float, EI: float, kGA: float) -> float:
     """Deflection per unit load at ``xi`` of the element clamped at both nodes, m/N.
 
     The element's shape functions are exact homogeneous static solutions, so the exact static
@@ -106,14 +106,21 @@ def _point_flexibility(xi: float, le: float, EI: float, kGA: float) -> float:
     The Euler-Bernoulli limit (kGA -> oo) is ``a^3 b^3 / (3 EI le^3)``; mid-element ``le^3 /
     (192 EI)``:
 
-    >>> g = _point_flexibility(0.5, 2.0, 1.0, 1e12)
+    >>> g = point_flexibility(0.5, 2.0, 1.0, 1e12)
     >>> round(g * 192 / 8, 6)
     1.0
     """
     if xi <= 1e-12 or xi >= 1.0 - 1e-12:
         return 0.0
     a, b = xi * le, (1.0 - xi) * le
-    ka = _element_stiffness(a, EI, kGA)[2:, 2:]  # the load node is node 2 of the left part
-    kb = _element_stiffness(b, EI, kGA)[:2, :2]  # and node 1 of the right part
+    ka = element_stiffness(a, EI, kGA)[2:, 2:]  # the load node is node 2 of the left part
+    kb = element_stiffness(b, EI, kGA)[:2, :2]  # and node 1 of the right part
     s = ka + kb
     return float(s[1, 1] / (s[0, 0] * s[1, 1] - s[0, 1] * s[1, 0]))
+
+
+# The earlier private names, kept while other modules still import them.
+_shape = shape_functions
+_element_stiffness = element_stiffness
+_element_mass = element_mass
+_point_flexibility = point_flexibility

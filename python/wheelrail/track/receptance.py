@@ -253,13 +253,9 @@ class LateralReceptances(NamedTuple):
     alpha_tt: np.ndarray
 
 
-def _frequencies(f: Any) -> np.ndarray:
-    arr = validation.finite_array("f", f, min_size=1)
-    if np.any(arr <= 0.0):
-        raise validation.error(
-            "f", f"frequencies must be positive (Hz), got {arr[arr <= 0.0].flat[0]!r}"
-        )
-    return arr
+#: The frequencies check (:func:`wheelrail._validation.frequencies`) under its earlier name,
+#: kept while other modules still import it from here.
+_frequencies = validation.frequencies
 
 
 def _params(params: TrackParameters | None) -> TrackParameters:
@@ -376,7 +372,7 @@ def vertical_receptance(
             raise validation.error(
                 "position", f"must be a fraction of the bay in [0, 1], got {position!r}"
             )
-    arr = _frequencies(f)
+    arr = validation.frequencies(f)
     p = _params(params)
     beam = _choice("beam", beam, _BEAM_THEORIES)
     n1, n0, a2, a1, a0 = _vertical_coefficients(arr.ravel(), p, beam)
@@ -658,7 +654,7 @@ def lateral_receptances(
     >>> ll.shape
     (5,)
     """
-    arr = _frequencies(f)
+    arr = validation.frequencies(f)
     p = _params(params)
     web = _choice("web", web, _WEB_THEORIES)
     a = _lateral_receptance_matrix(arr.ravel(), p, web)
@@ -691,7 +687,7 @@ def table2_response(name: str, f: Any, *, omega0: float = 2.0 * np.pi * 1e3) -> 
         Complex H(2 pi i f), with the shape of ``f``.
     """
     name = _choice("name", name, _TABLE2_KEYS)
-    arr = _frequencies(f)
+    arr = validation.frequencies(f)
     omega0 = validation.positive("omega0", omega0)
     b = np.asarray(TABLE2[name]["b"], dtype=float)
     a = np.asarray((1.0, *TABLE2[name]["a"]), dtype=float)

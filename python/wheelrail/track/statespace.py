@@ -41,8 +41,7 @@ import scipy.sparse
 import scipy.sparse.linalg
 
 from .. import _validation as validation
-from ._timoshenko import _point_flexibility, _shape
-from .receptance import _frequencies
+from ._timoshenko import point_flexibility, shape_functions
 
 __all__ = ["quadratic_modes", "StateSpaceModes"]
 
@@ -375,7 +374,7 @@ class StateSpaceModes:
         xi = (flat - self.node_x[e]) / le[e]
         n = np.empty((flat.size, 4))
         for i, (ei, xv) in enumerate(zip(e, xi)):
-            n[i] = _shape(np.array([xv]), le[ei], self.element_phi[ei])[0][0]
+            n[i] = shape_functions(np.array([xv]), le[ei], self.element_phi[ei])[0][0]
         return e, xi, n, sa.shape
 
     def shape_at(self, s: Any) -> np.ndarray:
@@ -406,7 +405,7 @@ class StateSpaceModes:
     def _interior(self, e: np.ndarray, xi: np.ndarray) -> np.ndarray:
         return np.array(
             [
-                _point_flexibility(
+                point_flexibility(
                     x, self.element_length[k], self.bending_stiffness, self.shear_stiffness
                 )
                 for k, x in zip(e, xi)
@@ -440,7 +439,7 @@ class StateSpaceModes:
         and ``weight_j phi_j^2 / (i w - lam_j)`` over the real ones, plus
         :meth:`static_residual` if ``residual``.
         """
-        arr = _frequencies(f)
+        arr = validation.frequencies(f)
         s = float(self.track.position(position))
         phi = self.shape_at(s)
         iw = 2j * np.pi * arr.ravel()[:, None]

@@ -13,21 +13,21 @@ from .. import _validation as validation
 from .._core import InputError
 
 #: Steel (the defaults of :func:`modes`): Young's modulus Pa, Poisson's ratio, density kg/m^3.
-_STEEL = (2.1e11, 0.3, 7850.0)
+STEEL = (2.1e11, 0.3, 7850.0)
 
 
 #: The most triangles a mesh may have (a guard against a hang from a tiny mesh_size).
-_MAX_TRIANGLES = 400_000
+MAX_TRIANGLES = 400_000
 
 
-def _fail(parameter: str, reason: str) -> InputError:
+def fail(parameter: str, reason: str) -> InputError:
     return validation.error(parameter, reason)
 
 
-_real = validation.real  # the package's check (one grammar, .parameter and .reason set)
+real = validation.real  # the package's check (one grammar, .parameter and .reason set)
 
 
-def _signed_area(poly: np.ndarray) -> float:
+def signed_area(poly: np.ndarray) -> float:
     r, z = poly[:, 0], poly[:, 1]
     return 0.5 * float(np.sum(r * np.roll(z, -1) - np.roll(r, -1) * z))
 
@@ -54,22 +54,22 @@ def _segments_cross(a, b, c, d) -> bool:
     )
 
 
-def _check_outline(outline: Any) -> np.ndarray:
+def check_outline(outline: Any) -> np.ndarray:
     try:
         poly = np.array(outline, dtype=np.float64)
     except (TypeError, ValueError) as exc:
-        raise _fail("outline", f"expected a sequence of (r, z) points, got {outline!r}") from exc
+        raise fail("outline", f"expected a sequence of (r, z) points, got {outline!r}") from exc
     if poly.ndim != 2 or poly.shape[1] != 2:
-        raise _fail("outline", f"expected an (N, 2) array of (r, z) points, got shape {poly.shape}")
+        raise fail("outline", f"expected an (N, 2) array of (r, z) points, got shape {poly.shape}")
     if not np.all(np.isfinite(poly)):
-        raise _fail("outline", "must be finite, got a NaN or infinite coordinate")
+        raise fail("outline", "must be finite, got a NaN or infinite coordinate")
     if len(poly) >= 2 and np.array_equal(poly[0], poly[-1]):
         poly = poly[:-1]  # a closed list: the polygon closes itself
     if len(poly) < 3:
-        raise _fail("outline", f"needs at least 3 distinct points, got {len(poly)}")
+        raise fail("outline", f"needs at least 3 distinct points, got {len(poly)}")
     if np.any(poly[:, 0] <= 0.0):
         i = int(np.flatnonzero(poly[:, 0] <= 0.0)[0])
-        raise _fail(
+        raise fail(
             "outline",
             f"every radius must be positive (a bored wheel; the axis r = 0 needs conditions this "
             f"element does not apply), got r = {poly[i, 0]} m at point {i}",
@@ -79,7 +79,7 @@ def _check_outline(outline: Any) -> np.ndarray:
     lengths = np.hypot(edges[:, 0], edges[:, 1])
     if np.any(lengths <= 1e-9 * size):
         i = int(np.flatnonzero(lengths <= 1e-9 * size)[0])
-        raise _fail("outline", f"points {i} and {(i + 1) % len(poly)} coincide (a degenerate edge)")
+        raise fail("outline", f"points {i} and {(i + 1) % len(poly)} coincide (a degenerate edge)")
     nxt = np.roll(edges, -1, axis=0)
     turn = edges[:, 0] * nxt[:, 1] - edges[:, 1] * nxt[:, 0]
     back = (np.abs(turn) <= 1e-12 * lengths * np.roll(lengths, -1)) & (
@@ -87,21 +87,21 @@ def _check_outline(outline: Any) -> np.ndarray:
     )
     if np.any(back):
         i = int(np.flatnonzero(back)[0])
-        raise _fail(
+        raise fail(
             "outline", f"doubles back on itself at point {(i + 1) % len(poly)} (a zero-width spike)"
         )
-    area = _signed_area(poly)
+    area = signed_area(poly)
     if abs(area) <= 1e-9 * size * size:
-        raise _fail("outline", f"is degenerate (area {area} m^2)")
+        raise fail("outline", f"is degenerate (area {area} m^2)")
     m = len(poly)
     for i in range(m):
         for j in range(i + 1, m):
             if j == i + 1 or (i == 0 and j == m - 1):
                 continue  # neighbours share a vertex
             if _segments_cross(poly[i], poly[(i + 1) % m], poly[j], poly[(j + 1) % m]):
-                raise _fail("outline", f"is self-intersecting: edges {i} and {j} cross or touch")
+                raise fail("outline", f"is self-intersecting: edges {i} and {j} cross or touch")
     if area < 0.0:
-        raise _fail(
+        raise fail(
             "outline",
             f"must run counter-clockwise in the (r, z) plane (r to the right, z up), got a "
             f"clockwise polygon (signed area {area:.6g} m^2); reverse the points",
@@ -130,7 +130,7 @@ def _distance_to_edges(points: np.ndarray, poly: np.ndarray) -> np.ndarray:
     return np.sqrt(np.min(np.sum(d * d, axis=2), axis=1))
 
 
-def _insert_contact(poly: np.ndarray, contact: np.ndarray) -> tuple[np.ndarray, int]:
+def insert_contact(poly: np.ndarray, contact: np.ndarray) -> tuple[np.ndarray, int]:
     """The outline with the contact point as a vertex, and its index; InputError if the point is
     not on the boundary (within 1e-6 of the outline's size: rounding in given coordinates)."""
     size = float(np.ptp(poly, axis=0).max())
@@ -144,7 +144,7 @@ def _insert_contact(poly: np.ndarray, contact: np.ndarray) -> tuple[np.ndarray, 
     dist = np.hypot(*(a + t[:, None] * ab - contact).T)
     i = int(np.argmin(dist))
     if dist[i] > tol:
-        raise _fail(
+        raise fail(
             "contact",
             f"must lie on the outline's boundary (the tread), got ({contact[0]}, {contact[1]}) m, "
             f"{dist[i]:.3g} m from the nearest edge",
@@ -165,7 +165,7 @@ def _boundary_points(poly: np.ndarray, h: float) -> tuple[np.ndarray, np.ndarray
     return np.array(pts), np.array(vertex_index)
 
 
-def _mesh(poly: np.ndarray, h: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, int]:
+def triangulate(poly: np.ndarray, h: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, int]:
     """Triangulate the polygon: (points (N, 2), triangles (T, 3) counter-clockwise, index of each
     polygon vertex among the points, the number of boundary points: the first ones, in order
     round the outline)."""
@@ -186,7 +186,7 @@ def _mesh(poly: np.ndarray, h: float) -> tuple[np.ndarray, np.ndarray, np.ndarra
         interior = interior[keep]
     if len(interior):
         interior = interior[_distance_to_edges(interior, poly) >= 0.5 * h]
-    area = _signed_area(poly)
+    area = signed_area(poly)
     for _ in range(12):
         nb = len(boundary)
         points = np.vstack([boundary, interior])
@@ -229,7 +229,7 @@ def _mesh(poly: np.ndarray, h: float) -> tuple[np.ndarray, np.ndarray, np.ndarra
                     interior = interior[~close]
         boundary = np.array(new_boundary)
         vertex_index = np.array(new_vertex_index)
-    raise _fail(
+    raise fail(
         "mesh_size",
         f"could not mesh the outline conformingly with {h} m; try a smaller mesh_size "
         "(at most about a third of the thinnest part of the section)",

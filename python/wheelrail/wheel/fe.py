@@ -71,14 +71,14 @@ from scipy.sparse.linalg import eigsh
 
 from .. import _validation as validation
 from ._mesh import (
-    _MAX_TRIANGLES,
-    _STEEL,
-    _check_outline,
-    _fail,
-    _insert_contact,
-    _mesh,
-    _real,
-    _signed_area,
+    MAX_TRIANGLES,
+    STEEL,
+    check_outline,
+    fail,
+    insert_contact,
+    real,
+    signed_area,
+    triangulate,
 )
 from .modes import WheelModes
 
@@ -244,15 +244,15 @@ def _harmonics(harmonics: Any) -> list[int]:
     try:
         values = list(harmonics)
     except TypeError as exc:
-        raise _fail("harmonics", f"expected a sequence of integers, got {harmonics!r}") from exc
+        raise fail("harmonics", f"expected a sequence of integers, got {harmonics!r}") from exc
     if not values:
-        raise _fail("harmonics", "must not be empty")
+        raise fail("harmonics", "must not be empty")
     out = []
     for v in values:
         if isinstance(v, bool) or not isinstance(v, numbers.Integral) or v < 0:
-            raise _fail("harmonics", f"each must be a non-negative integer, got {v!r}")
+            raise fail("harmonics", f"each must be a non-negative integer, got {v!r}")
         if int(v) in out:
-            raise _fail("harmonics", f"each may appear once, got {v} twice")
+            raise fail("harmonics", f"each may appear once, got {v} twice")
         out.append(int(v))
     return out
 
@@ -263,16 +263,16 @@ def _damping(damping: Any, harmonics: list[int]) -> dict[int, float]:
         values = (float(damping),) * 3
     else:
         try:
-            values = tuple(float(_real("damping", d)) for d in damping)
+            values = tuple(float(real("damping", d)) for d in damping)
         except TypeError as exc:
-            raise _fail(
+            raise fail(
                 "damping", f"expected a ratio or (zeta_0, zeta_1, zeta_2+), got {damping!r}"
             ) from exc
         if len(values) != 3:
-            raise _fail("damping", f"expected 3 ratios (n = 0, n = 1, n >= 2), got {len(values)}")
+            raise fail("damping", f"expected 3 ratios (n = 0, n = 1, n >= 2), got {len(values)}")
     for d in values:
         if not (math.isfinite(d) and 0.0 <= d < 1.0):
-            raise _fail("damping", f"each ratio must be in [0, 1), got {d}")
+            raise fail("damping", f"each ratio must be in [0, 1), got {d}")
     return {n: values[min(n, 2)] for n in harmonics}
 
 
@@ -306,9 +306,9 @@ def _sign_changes(values: np.ndarray) -> int:
 
 #: The material's parameters: (name, the deprecated short spelling, the unit, steel's value).
 _MATERIAL = (
-    ("youngs_modulus", "E", "Pa", _STEEL[0]),
-    ("poisson_ratio", "nu", "", _STEEL[1]),
-    ("density", "rho", "kg/m^3", _STEEL[2]),
+    ("youngs_modulus", "E", "Pa", STEEL[0]),
+    ("poisson_ratio", "nu", "", STEEL[1]),
+    ("density", "rho", "kg/m^3", STEEL[2]),
 )
 
 
@@ -322,18 +322,18 @@ def _material(youngs_modulus, poisson_ratio, density, E, nu, rho) -> tuple[float
     ):
         given = None if isinstance(value, float) and value == steel else value
         value = validation.alias(name, given, old, old_value, where="wheel.fe", default=steel)
-        out.append(_real(old if old_value is not None else name, value))
+        out.append(real(old if old_value is not None else name, value))
     e, n, r = out
     e_name, n_name, r_name = (
         old if old_value is not None else name
         for (name, old, _, _), old_value in zip(_MATERIAL, (E, nu, rho))
     )
     if e <= 0.0:
-        raise _fail(e_name, f"must be positive, got {e} Pa")
+        raise fail(e_name, f"must be positive, got {e} Pa")
     if not -1.0 < n < 0.5:
-        raise _fail(n_name, f"must be in (-1, 0.5) (a stable isotropic solid), got {n}")
+        raise fail(n_name, f"must be in (-1, 0.5) (a stable isotropic solid), got {n}")
     if r <= 0.0:
-        raise _fail(r_name, f"must be positive, got {r} kg/m^3")
+        raise fail(r_name, f"must be positive, got {r} kg/m^3")
     return e, n, r
 
 
@@ -341,9 +341,9 @@ def analyse(
     outline,
     *,
     contact,
-    youngs_modulus: float = _STEEL[0],
-    poisson_ratio: float = _STEEL[1],
-    density: float = _STEEL[2],
+    youngs_modulus: float = STEEL[0],
+    poisson_ratio: float = STEEL[1],
+    density: float = STEEL[2],
     harmonics=range(0, 11),
     fmax: float = 6000.0,
     mesh_size: float | None = None,
@@ -368,37 +368,37 @@ def analyse(
     >>> round(float(fe.modes.frequencies[0])), int(fe.modes.nodal_diameters[0])
     (163, 2)
     """
-    poly = _check_outline(outline)
+    poly = check_outline(outline)
     E, nu, rho = _material(youngs_modulus, poisson_ratio, density, E, nu, rho)
-    fmax = _real("fmax", fmax)
+    fmax = real("fmax", fmax)
     if fmax <= 0.0:
-        raise _fail("fmax", f"must be positive, got {fmax} Hz")
+        raise fail("fmax", f"must be positive, got {fmax} Hz")
     ns = _harmonics(harmonics)
     zeta = _damping(damping, ns)
-    gamma = _real("contact_angle", contact_angle)
+    gamma = real("contact_angle", contact_angle)
     if not abs(gamma) < 0.5 * math.pi:
-        raise _fail("contact_angle", f"must be in (-pi/2, pi/2) rad, got {gamma}")
+        raise fail("contact_angle", f"must be in (-pi/2, pi/2) rad, got {gamma}")
     try:
         c = np.array(contact, dtype=np.float64)
     except (TypeError, ValueError) as exc:
-        raise _fail("contact", f"expected an (r, z) point, got {contact!r}") from exc
+        raise fail("contact", f"expected an (r, z) point, got {contact!r}") from exc
     if c.shape != (2,) or not np.all(np.isfinite(c)):
-        raise _fail("contact", f"expected a finite (r, z) point, got {contact!r}")
-    area = _signed_area(poly)
+        raise fail("contact", f"expected a finite (r, z) point, got {contact!r}")
+    area = signed_area(poly)
     if mesh_size is None:
         h = math.sqrt(area / 866.0)  # about 2000 near-equilateral triangles (area 0.433 h^2)
     else:
-        h = _real("mesh_size", mesh_size)
+        h = real("mesh_size", mesh_size)
         if h <= 0.0:
-            raise _fail("mesh_size", f"must be positive, got {h} m")
-        if area / (0.433 * h * h) > _MAX_TRIANGLES:
-            raise _fail(
+            raise fail("mesh_size", f"must be positive, got {h} m")
+        if area / (0.433 * h * h) > MAX_TRIANGLES:
+            raise fail(
                 "mesh_size",
                 f"{h} m gives about {area / (0.433 * h * h):.3g} triangles, more than "
-                f"{_MAX_TRIANGLES}; use a coarser mesh",
+                f"{MAX_TRIANGLES}; use a coarser mesh",
             )
-    poly, contact_vertex = _insert_contact(poly, c)
-    points, tri, vertex_index, nb = _mesh(poly, h)
+    poly, contact_vertex = insert_contact(poly, c)
+    points, tri, vertex_index, nb = triangulate(poly, h)
     contact_node = int(vertex_index[contact_vertex])
 
     size = float(np.ptp(poly, axis=0).max())
@@ -410,20 +410,20 @@ def analyse(
     comp = [np.arange(nscalar) + k * nscalar for k in range(3)]  # U, V, W
     clamp_r = None
     if clamped_radius is not None:
-        clamp_r = _real("clamped_radius", clamped_radius)
+        clamp_r = real("clamped_radius", clamped_radius)
         clamped = locs[0] <= clamp_r + 1e-9 * size
         if not np.any(clamped):
-            raise _fail(
+            raise fail(
                 "clamped_radius",
                 f"clamps no node: the outline's smallest radius is {poly[:, 0].min()} m, "
                 f"got {clamp_r} m",
             )
         if np.all(clamped):
-            raise _fail("clamped_radius", f"clamps the whole section, got {clamp_r} m")
+            raise fail("clamped_radius", f"clamps the whole section, got {clamp_r} m")
     else:
         clamped = np.zeros(nscalar, dtype=bool)
     if clamped[contact_node]:
-        raise _fail("clamped_radius", f"clamps the contact point, got {clamp_r} m")
+        raise fail("clamped_radius", f"clamps the contact point, got {clamp_r} m")
 
     lam = E * nu / ((1.0 + nu) * (1.0 - 2.0 * nu))  # Lame constants
     mu = E / (2.0 * (1.0 + nu))
@@ -524,9 +524,9 @@ def modes(
     outline,
     *,
     contact,
-    youngs_modulus: float = _STEEL[0],
-    poisson_ratio: float = _STEEL[1],
-    density: float = _STEEL[2],
+    youngs_modulus: float = STEEL[0],
+    poisson_ratio: float = STEEL[1],
+    density: float = STEEL[2],
     harmonics=range(0, 11),
     fmax: float = 6000.0,
     mesh_size: float | None = None,

@@ -15,7 +15,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .._frozen import _Replace
+from .._frozen import Replace
 from ..errors import input_error
 from ..paper import CONTACT, SPEED, WHEEL
 from .modes import WheelModes
@@ -28,7 +28,7 @@ DEFAULT_RADIUS: float = CONTACT["r_w"]
 
 
 @dataclass(frozen=True)
-class Wheel(_Replace):
+class Wheel(Replace):
     """The wheel: a rigid mass in each direction, eq. (5)-(6), and optionally its modes.
 
     Parameters

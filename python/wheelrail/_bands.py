@@ -9,6 +9,8 @@ edges ``f_c * 10**(-1/20)`` and ``f_c * 10**(+1/20)``; a band is the half-open i
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 
 from . import _validation as validation
@@ -24,7 +26,7 @@ _MANTISSA = (100, 125, 160, 200, 250, 315, 400, 500, 630, 800)
 RELATIVE_WIDTH = 10.0 ** (1.0 / 20.0) - 10.0 ** (-1.0 / 20.0)
 
 
-def exact_centre(n):
+def exact_centre(n) -> Any:
     """Exact centre frequency of one-third-octave band ``n``: ``1000 * 10**(n/10)`` Hz.
 
     Parameters
@@ -45,7 +47,7 @@ def exact_centre(n):
     return 1000.0 * 10.0 ** (np.asarray(n, dtype=float) / 10.0)
 
 
-def edge(b):
+def edge(b) -> Any:
     """Band boundary ``b`` (the lower edge of band ``b``): ``1000 * 10**((2b - 1)/20)`` Hz.
 
     Every edge in the package is computed here, so that the upper edge of band ``n`` and the lower
@@ -54,7 +56,7 @@ def edge(b):
     return 1000.0 * 10.0 ** ((2.0 * np.asarray(b, dtype=float) - 1.0) / 20.0)
 
 
-def band_edges(n):
+def band_edges(n) -> tuple[Any, Any]:
     """Lower and upper edge frequencies of one-third-octave band ``n``.
 
     Parameters
@@ -78,7 +80,7 @@ def band_edges(n):
     return edge(n), edge(n + 1)
 
 
-def band_number(frequency):
+def band_number(frequency) -> Any:
     """Number of the one-third-octave band that contains ``frequency``.
 
     Parameters
@@ -112,7 +114,7 @@ def band_number(frequency):
     return n if n.ndim else int(n)
 
 
-def nominal_centre(n):
+def nominal_centre(n) -> Any:
     """Nominal label of one-third-octave band ``n`` (IEC 61260-1 Annex E), Hz.
 
     The labels repeat every decade: 10, 12.5, 16, 20, 25, 31.5, 40, 50, 63, 80 (times a power of

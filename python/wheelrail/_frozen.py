@@ -4,9 +4,10 @@
 from __future__ import annotations
 
 import dataclasses
+from typing import Any, cast
 
 
 class Replace:
-    def replace(self, **changes):
+    def replace(self, **changes) -> Any:
         """Return a copy with the named fields changed (``dataclasses.replace``)."""
-        return dataclasses.replace(self, **changes)
+        return dataclasses.replace(cast(Any, self), **changes)

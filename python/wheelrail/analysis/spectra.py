@@ -62,7 +62,7 @@ class BandLevels(NamedTuple):
 WINDOWS = ("rectangular", "hann")
 
 
-def fft_length(n):
+def fft_length(n) -> int:
     """The largest length ``N <= n`` of the form ``2^a 3^b 5^c`` (an ensemble's analysed record).
 
     :func:`wheelrail.ensemble` (and :func:`wheelrail.sweep`) analyse the last ``fft_length(m)``
@@ -275,7 +275,7 @@ def third_octave(
     first = np.searchsorted(np.arange(power.size) * df, edges, side="left")
     count = np.diff(first)
     if np.any(count == 0):
-        empty = bands[count == 0]
+        empty = np.asarray(bands[count == 0])
         raise validation.error(
             "fmin",
             f"selects bands with no FFT line (the {nominal_centre(empty[0]):g} Hz band is "

@@ -120,7 +120,7 @@ def split_speed_unit(text: str) -> tuple[str, str | None]:
     return t, None
 
 
-def to_m_s(values, unit: str | None, default: str):
+def to_m_s(values, unit: str | None, default: str) -> Any:
     """Speeds in ``unit`` (None: ``default``) as m/s; m/s values are returned as they are."""
     factor = SPEED_UNITS[default if unit is None else unit]
     return values if factor == 1.0 else values / factor
@@ -144,7 +144,7 @@ def parse_speed(text: str, *, default_unit: str = "m/s") -> float:
     return float(to_m_s(value, unit, default_unit))
 
 
-def parse_speed_list(name: str, text: str, *, default_unit: str = "m/s"):
+def parse_speed_list(name: str, text: str, *, default_unit: str = "m/s") -> tuple[str, str | None]:
     """``(text without its unit, unit or None)`` of a list or range of speeds (``10:200:10km/h``,
     ``50km/h,120km/h``: one unit, after the last number or after each); an InputError naming
     ``name`` for mixed units.
@@ -214,7 +214,7 @@ class AxisAction(argparse.Action):
     """Keep an option's text as a grid axis, in the order the axes were given (``--grid
     NAME=VALUES`` and, for ``sweep``, ``--load``, ``--offset``, ``--speed``, ``--lateral``)."""
 
-    def __call__(self, parser, namespace, values, option_string=None):
+    def __call__(self, parser, namespace, values, option_string=None) -> None:
         if self.dest == "grid":
             name, sep, text = str(values).partition("=")
             if not sep or not name.strip():
@@ -417,7 +417,7 @@ def with_option_name(parser: argparse.ArgumentParser, exc: InputError) -> str:
     return message
 
 
-def read_file(dest: str, reader, path, **options):
+def read_file(dest: str, reader, path, **options) -> Any:
     """``reader(path, **options)``, a file reader's ``path`` error renamed ``dest`` (the option's
     name: ``wheel_modes`` for ``--wheel-modes``), so that the message names the option typed."""
     try:
@@ -434,7 +434,7 @@ def check_output_directory(path) -> None:
         raise validation.error("out", f"the directory does not exist, got {parent!r}")
 
 
-def read_spectrum(path):
+def read_spectrum(path) -> tuple[Any, str]:
     from ..excitation.roughness import CORRUGATED_140, RoughnessSpectrum
 
     if path is None:
@@ -445,7 +445,7 @@ def read_spectrum(path):
 
 
 # ------------------------------------------------------------------------------------ command line
-def parse_speeds(text):
+def parse_speeds(text) -> np.ndarray:
     """Speeds from ``START:STOP:STEP`` (inclusive) or a comma list; returns m/s.
 
     A unit suffix says the unit (``10:200:10km/h``, ``3:50:1m/s``, ``50km/h,120km/h``).  A bare

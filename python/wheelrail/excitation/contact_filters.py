@@ -22,6 +22,7 @@ from __future__ import annotations
 import functools
 import math
 from importlib import resources
+from typing import Any
 
 import numpy as np
 import scipy.special
@@ -62,7 +63,7 @@ _NODES = 400
 _positive = validation.positive
 
 
-def cnossos_rows():
+def cnossos_rows() -> tuple[np.ndarray, dict[tuple[float, float], np.ndarray]]:
     """(wavelengths m (descending), {(axle load N, diameter m): levels dB})."""
     text = resources.files("wheelrail").joinpath("data").joinpath("cnossos_contact_filter.csv")
     rows = [line for line in text.read_text("utf-8").splitlines() if not line.startswith("#")]
@@ -77,7 +78,7 @@ def cnossos_rows():
     return data[:, 0] * 1e-3, columns
 
 
-def cnossos_table():
+def cnossos_table() -> tuple[np.ndarray, dict[tuple[float, float], np.ndarray]]:
     """The shipped CNOSSOS-EU contact filter table.
 
     Returns
@@ -166,7 +167,7 @@ def hertz_semi_axes(
     rail_radius=0.3,
     youngs_modulus=CONTACT["E"],
     poisson_ratio=CONTACT["nu"],
-):
+) -> tuple[float, float]:
     """Semi-axes of the Hertz contact ellipse of a wheel on a rail head.
 
     The wheel (rolling radius R, flat across the tread) on the rail (straight along its length,
@@ -269,7 +270,7 @@ def contact_filter(
     wheel_radius=0.46,
     method="cnossos",
     rail_radius=0.3,
-):
+) -> Any:
     """Contact-filter attenuation (dB, <= 0) of roughness at the given wavelengths.
 
     Add it to a roughness level in dB (``RoughnessSpectrum.contact_filtered`` does) to get the

@@ -143,7 +143,7 @@ class Profile:
 
     # ------------------------------------------------------------------------------------ CSV
     @classmethod
-    def from_csv(cls, path, *, period=None, name=None):
+    def from_csv(cls, path, *, period=None, name=None) -> Profile:
         """Read a profile from a CSV file of ``x_m,z_m`` rows.
 
         The format (written by :meth:`to_csv`)::
@@ -228,7 +228,7 @@ class Profile:
         label = meta.get("name", "") if name is None else name
         return cls(data[:, 0], data[:, 1], period=period, name=label)
 
-    def to_csv(self, path):
+    def to_csv(self, path) -> None:
         """Write the profile as CSV (the format of :meth:`from_csv`), values exactly (repr).
 
         Parameters
@@ -248,7 +248,7 @@ class Profile:
             handle.write("\n".join(lines) + "\n")
 
     # ----------------------------------------------------------------------------- trajectory
-    def trajectory(self, wheel_radius=DEFAULT_WHEEL_RADIUS):
+    def trajectory(self, wheel_radius=DEFAULT_WHEEL_RADIUS) -> Profile:
         """The wheel-centre trajectory: a rigid circle of radius R rolled over the profile.
 
         With the surface height ``-z``, the centre of a circle of radius R that rests on the
@@ -340,7 +340,7 @@ class Profile:
         return Profile(x, w, period=self.period, name=label)
 
     # ---------------------------------------------------------------------------------- series
-    def series(self, dt, duration, *, speed, start=0.0, repeat=None):
+    def series(self, dt, duration, *, speed, start=0.0, repeat=None) -> np.ndarray:
         """The profile as a roughness time series r(t) for :func:`wheelrail.simulate`.
 
         The contact point runs at ``speed``; the profile's ``x = 0`` reaches it at ``t = start``,
@@ -416,6 +416,7 @@ class Profile:
         position = speed * (np.arange(samples) * dt - start)
         if periodic:
             p = self.period
+            assert p is not None  # periodic
             # fold into the period that holds the profile, [x0, x0 + p)
             folded = self.x[0] + np.mod(position - self.x[0], p)
             xs = np.concatenate([self.x, [self.x[0] + p]])
@@ -453,7 +454,7 @@ def wheel_flat(
     depth=None,
     wheel_radius=DEFAULT_WHEEL_RADIUS,
     spacing=DEFAULT_SPACING,
-):
+) -> Profile:
     """A wheel flat: its radial deviation from the circle along the tread, over one circumference.
 
     ``x`` is the arc length along the tread from the flat's centre (m), ``x`` in ``[-pi R, pi
@@ -565,7 +566,7 @@ def _cosine_dip(depth, length, spacing, margin, name):
     return Profile(x, z, name=name)
 
 
-def dip(depth, length, *, spacing=DEFAULT_SPACING, margin=0.05):
+def dip(depth, length, *, spacing=DEFAULT_SPACING, margin=0.05) -> Profile:
     """An isolated cosine dip of a rail: ``z = (d/2)(1 + cos(2 pi x / l))`` for ``|x| <= l/2``.
 
     A negative ``depth`` gives a cosine bump (an asperity).
@@ -609,7 +610,7 @@ def dip(depth, length, *, spacing=DEFAULT_SPACING, margin=0.05):
     )
 
 
-def dipped_joint(depth, length, *, spacing=DEFAULT_SPACING, margin=0.05):
+def dipped_joint(depth, length, *, spacing=DEFAULT_SPACING, margin=0.05) -> Profile:
     """A dipped rail joint as a cosine dip of depth d and length l (Kabo 2006).
 
     ``z = (d/2)(1 + cos(2 pi x / l))`` for ``|x| <= l/2``, the joint at ``x = 0``; typical dips are
@@ -653,7 +654,7 @@ def dipped_joint(depth, length, *, spacing=DEFAULT_SPACING, margin=0.05):
     )
 
 
-def step(height, *, gap=0.0, spacing=DEFAULT_SPACING, margin=0.5):
+def step(height, *, gap=0.0, spacing=DEFAULT_SPACING, margin=0.5) -> Profile:
     """A rail joint with a height step and an optional gap, the joint at ``x = 0``.
 
     ``height > 0`` is a **step-up** (the receiving rail is higher: an asperity, z = -height beyond

@@ -56,7 +56,7 @@ _WAVELENGTH_SPEED = 1000.0
 _CENTRE_TOLERANCE = 0.02
 
 
-def checked_vector(name, value):
+def checked_vector(name, value) -> np.ndarray:
     return validation.finite_array(name, value, ndim=1, min_size=1)
 
 
@@ -165,7 +165,7 @@ class RoughnessSpectrum:
 
     # ----------------------------------------------------------------------------- construction
     @classmethod
-    def from_frequency(cls, frequencies, levels, speed, *, name=""):
+    def from_frequency(cls, frequencies, levels, speed, *, name="") -> RoughnessSpectrum:
         """Spectrum by one-third-octave band centre frequency at train speed ``speed``.
 
         Parameters
@@ -206,7 +206,7 @@ class RoughnessSpectrum:
         return cls(n, levels, speed, name)
 
     @classmethod
-    def from_wavelength(cls, wavelengths, levels, *, name=""):
+    def from_wavelength(cls, wavelengths, levels, *, name="") -> RoughnessSpectrum:
         """Spectrum by one-third-octave band centre wavelength.
 
         Parameters
@@ -244,18 +244,18 @@ class RoughnessSpectrum:
             )
         return cls(j, levels, None, name)
 
-    def replace(self, **changes):
+    def replace(self, **changes) -> RoughnessSpectrum:
         """A copy with some fields changed (validated again), like :func:`dataclasses.replace`."""
         return dataclasses.replace(self, **changes)
 
     # ----------------------------------------------------------------------------- conversion
     @property
-    def by_wavelength(self):
+    def by_wavelength(self) -> bool:
         """True if the bands are wavelength bands (``speed is None``)."""
         return self.speed is None
 
     @property
-    def nominal_centres(self):
+    def nominal_centres(self) -> np.ndarray:
         """Nominal band labels: Hz at :attr:`speed`, or m for a spectrum by wavelength."""
         if self.by_wavelength:
             return np.asarray(_bands.nominal_centre(self.bands - 30), dtype=float)
@@ -276,7 +276,7 @@ class RoughnessSpectrum:
             return self.speed
         return validation.positive("speed", speed)
 
-    def centre_frequencies(self, speed=None):
+    def centre_frequencies(self, speed=None) -> np.ndarray:
         """Exact band centre frequencies ``f_c = V / lambda_c`` at train speed ``speed``, Hz.
 
         Parameters
@@ -287,12 +287,12 @@ class RoughnessSpectrum:
         n, ref = self._frequency_bands()
         return _bands.exact_centre(n) * (self._speed(speed) / ref)
 
-    def centre_wavelengths(self):
+    def centre_wavelengths(self) -> np.ndarray:
         """Exact band centre wavelengths ``lambda_c``, m (``V / f_c`` for one by frequency)."""
         n, ref = self._frequency_bands()
         return ref / _bands.exact_centre(n)
 
-    def band_edges(self, speed=None):
+    def band_edges(self, speed=None) -> tuple[np.ndarray, np.ndarray]:
         """Band edge frequencies at train speed ``speed``, Hz, ascending, ``len(bands) + 1``.
 
         Band ``i`` is ``[edges[i], edges[i + 1])``. At the spectrum's own speed these are exactly
@@ -307,7 +307,9 @@ class RoughnessSpectrum:
         boundaries = np.arange(n[0], n[-1] + 2)
         return _bands.edge(boundaries) * (self._speed(speed) / ref)
 
-    def contact_filtered(self, *, load, wheel_radius=0.46, method="cnossos", rail_radius=0.3):
+    def contact_filtered(
+        self, *, load, wheel_radius=0.46, method="cnossos", rail_radius=0.3
+    ) -> RoughnessSpectrum:
         """The spectrum seen by the contact: levels plus the contact filter at each band centre.
 
         Each band's level gets :func:`wheelrail.contact_filter` at its exact centre wavelength
@@ -356,7 +358,7 @@ class RoughnessSpectrum:
             name=f"{label}(contact filter {method}, W = {float(load) / 1e3:g} kN)",
         )
 
-    def mean_squares(self):
+    def mean_squares(self) -> np.ndarray:
         """Mean-square roughness in each band, m^2: ``(1e-6 * 10**(L/20))**2``."""
         return _REFERENCE**2 * 10.0 ** (self.levels / 10.0)
 
@@ -374,7 +376,7 @@ class RoughnessSpectrum:
 
     # ----------------------------------------------------------------------------- CSV
     @classmethod
-    def from_csv(cls, path, *, speed=None):
+    def from_csv(cls, path, *, speed=None) -> RoughnessSpectrum:
         """Read a spectrum from a CSV file of (band, level) rows.
 
         The format (written by :meth:`to_csv`)::
@@ -433,7 +435,7 @@ class RoughnessSpectrum:
             ) from None
         return _parse_csv(text, os.fspath(path), speed)
 
-    def to_csv(self, path):
+    def to_csv(self, path) -> None:
         """Write the spectrum as CSV (the format of :meth:`from_csv`), levels exactly.
 
         Parameters

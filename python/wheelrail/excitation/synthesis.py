@@ -71,7 +71,9 @@ def _check_bandwidth(spectrum, speed, bandwidth, cutoff):
     return active
 
 
-def line_amplitudes(spectrum, *, speed=DEFAULT_SPEED, bandwidth=5.0, cutoff=50.0, fmax=None):
+def line_amplitudes(
+    spectrum, *, speed=DEFAULT_SPEED, bandwidth=5.0, cutoff=50.0, fmax=None
+) -> LineSpectrum:
     """Narrow-band line spectrum of a one-third-octave roughness spectrum (section 5).
 
     Lines lie at ``f_k = k * bandwidth`` for ``k = 1 ... K``, ``K`` the last line below the upper
@@ -145,7 +147,7 @@ def line_amplitudes(spectrum, *, speed=DEFAULT_SPEED, bandwidth=5.0, cutoff=50.0
     return LineSpectrum(frequencies, amplitudes)
 
 
-def random_phases(seed, count):
+def random_phases(seed, count) -> np.ndarray:
     """The random line phases for a seed: the draw that defines a generated series.
 
     Exactly ``numpy.random.default_rng(seed).uniform(-pi, pi, size=count)``: one phase per line
@@ -188,7 +190,7 @@ def random_phases(seed, count):
     return rng.uniform(-np.pi, np.pi, size=int(count))
 
 
-def synthesise(amplitudes, phases, n):
+def synthesise(amplitudes, phases, n) -> np.ndarray:
     """One period of the series ``r_i = sum_k a_k cos(2 pi k i / n + phi_k)`` by inverse FFT.
 
     With lines at ``f_k = k / (n dt)`` this is ``r(t_i)`` at ``t_i = i dt``, ``i = 0 ... n-1``;
@@ -242,7 +244,7 @@ def synthesise(amplitudes, phases, n):
     return scipy.fft.irfft(coefficients, n=n, axis=-1)
 
 
-def period_samples(bandwidth, dt):
+def period_samples(bandwidth, dt) -> int:
     """Samples per period of a generated series: ``N = round(1 / (bandwidth * dt))``.
 
     The lines are then at ``k / (N dt)``, exactly ``k * bandwidth`` when ``1 / (bandwidth dt)`` is
@@ -266,7 +268,7 @@ def generate(
     bandwidth=5.0,
     cutoff=50.0,
     fade_in=None,
-):
+) -> np.ndarray:
     """Random roughness time series from a one-third-octave spectrum (section 5).
 
     The paper's method: :func:`line_amplitudes` spreads each band's power evenly over lines
@@ -362,7 +364,7 @@ def generate(
     return series
 
 
-def from_profile(x, r, speed, dt):
+def from_profile(x, r, speed, dt) -> np.ndarray:
     """A measured spatial roughness profile as a time series at train speed ``V`` (eq. (7a)).
 
     The contact point passes position ``x[0] + V t`` at time ``t``; the profile is interpolated

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import io
 import os
+from typing import Any
 
 __all__ = ["require_matplotlib"]
 
@@ -18,7 +19,7 @@ _TICKS = (63, 125, 250, 500, 1000, 2000, 4000)
 _DPI = 100
 
 
-def require_matplotlib():
+def require_matplotlib() -> Any:
     """Import matplotlib's Figure, or raise ImportError saying how to install it.
 
     Examples
@@ -36,7 +37,7 @@ def require_matplotlib():
     return Figure
 
 
-def figure(**kwargs):
+def figure(**kwargs) -> Any:
     Figure = require_matplotlib()
     return Figure(layout="constrained", **kwargs)
 

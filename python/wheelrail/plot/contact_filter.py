@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import numpy as np
 
@@ -11,7 +12,7 @@ from ..excitation.contact_filters import CNOSSOS_AXLE_LOADS, cnossos_rows, conta
 __all__ = ["plot_filters"]
 
 
-def plot_filters(ax=None):
+def plot_filters(ax=None) -> Any:
     """The CNOSSOS-EU columns for the 920 mm wheel against the Hertz filter at the same wheel
     loads (axle load / 2).  Returns the figure (needs matplotlib).
 

@@ -16,7 +16,7 @@ from __future__ import annotations
 import os
 
 
-def history_speeds(study):
+def history_speeds(study) -> list[float]:
     """Three speeds for the time histories: the lowest, the contact-loss speed (or the middle
     one) and the highest."""
     v = study.speeds
@@ -25,7 +25,7 @@ def history_speeds(study):
     return sorted({float(v[0]), float(middle), float(v[-1])})
 
 
-def write_figures(study, directory):
+def write_figures(study, directory) -> None:
     """Write ``impact_peaks.png`` and ``impact_histories.png`` into ``directory``."""
     import matplotlib
 

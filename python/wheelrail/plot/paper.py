@@ -255,7 +255,9 @@ def lateral_off_figure(out_dir: str, repro) -> str:
 FIGURES = ("2-5", "7", "8", "9", "10", "11", "12")
 
 
-def write_figures(out_dir: str, repro, *, spectrum: RoughnessSpectrum, progress: Any = None):
+def write_figures(
+    out_dir: str, repro, *, spectrum: RoughnessSpectrum, progress: Any = None
+) -> list[str]:
     """Write every figure as PNG in ``out_dir``; return the paths."""
     require_matplotlib()
     bar = progress if progress is not None else Progress(0, enabled=False)

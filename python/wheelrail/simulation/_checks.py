@@ -34,7 +34,7 @@ __all__ = [
 ]
 
 
-def wheel(value: Any):
+def wheel(value: Any) -> Wheel:
     """A :class:`~wheelrail.Wheel` (None: the paper's) with positive masses (``src/model.rs``)."""
     w = Wheel() if value is None else instance("wheel", value, Wheel)
     positive("wheel.vertical_mass", w.vertical_mass)
@@ -43,7 +43,7 @@ def wheel(value: Any):
     return w
 
 
-def contact(value: Any):
+def contact(value: Any) -> Contact:
     """A :class:`~wheelrail.Contact` (None: the paper's) checked as ``Contact::validate``
     (``src/contact.rs``): every constant positive and nu in (-1, 0.5), whatever the creep law."""
     c = Contact() if value is None else instance("contact", value, Contact)
@@ -126,14 +126,16 @@ def track(
     where: str = "this entry point",
     instead: str = "pass a wheelrail.TrackModel (e.g. fit_track to the discrete track's "
     "receptance)",
-):
+) -> Any:
     """A ``cls`` (:class:`~wheelrail.TrackModel`; None: ``default()``): its poles were checked
     when it was built.  A DiscreteTrack is refused by :func:`refuse_discrete`."""
     refuse_discrete(value, where, instead)
     return default() if value is None else instance("track", value, cls)
 
 
-def model(load_, offset_, speed_, lateral, track_, wheel_, contact_, *, default_track, track_type):
+def model(
+    load_, offset_, speed_, lateral, track_, wheel_, contact_, *, default_track, track_type
+) -> tuple[float, float, float, bool, Any, Wheel, Contact]:
     """Check a model's parameters with the kernel's rules plus the units checks.
 
     Returns ``(load, offset, speed, lateral, track, wheel, contact)`` with the scalars as floats

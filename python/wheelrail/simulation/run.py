@@ -24,6 +24,8 @@ from ._kernel import (
 )
 from .result import SimulationResult, settle_index
 
+from ._kernel import _kernel_args  # noqa: F401  (its earlier home, still imported from here)
+
 __all__ = ["simulate", "stable_time_step"]
 
 

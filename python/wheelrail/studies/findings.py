@@ -132,7 +132,7 @@ class Finding:
         }
 
 
-def jsonable(value):
+def jsonable(value) -> Any:
     if isinstance(value, dict):
         return {str(k): jsonable(v) for k, v in value.items()}
     if isinstance(value, (list, tuple, np.ndarray)):

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -19,6 +20,9 @@ from .. import _validation as validation
 from .._core import SimulationError
 from .._parallel import available_cores
 from ..excitation.defects import DEFAULT_WHEEL_RADIUS, Profile
+
+if TYPE_CHECKING:
+    from ..simulation.result import SimulationResult
 
 __all__ = ["impact_study", "ImpactStudy"]
 
@@ -58,7 +62,7 @@ _COLUMNS = (
 )
 
 
-def check_speeds(value):
+def check_speeds(value) -> np.ndarray:
     try:
         v = np.array(value, dtype=np.float64).ravel()
     except (TypeError, ValueError):
@@ -142,25 +146,25 @@ class ImpactStudy:
     position: float | None = None
 
     @property
-    def contact_loss_speed(self):
+    def contact_loss_speed(self) -> float | None:
         """The lowest studied speed at which the wheel leaves the rail, m/s (None if none)."""
         lost = np.flatnonzero(self.time_out_of_contact > 0.0)
         return None if lost.size == 0 else float(self.speeds[lost[0]])
 
-    def columns(self):
+    def columns(self) -> dict[str, np.ndarray]:
         """The table as ``{column name: array}`` (the CSV's columns, SI units)."""
         out = {}
         for name, attr in _COLUMNS:
             out[name] = self.speeds * 3.6 if attr is None else getattr(self, attr)
         return out
 
-    def to_pandas(self):
+    def to_pandas(self) -> Any:
         """The table as a :class:`pandas.DataFrame` (needs pandas)."""
         import pandas as pd
 
         return pd.DataFrame(self.columns())
 
-    def to_csv(self, path):
+    def to_csv(self, path) -> None:
         """Write the table as CSV: a comment header with the case, then one row per speed."""
         cols = self.columns()
         lines = [
@@ -180,7 +184,7 @@ class ImpactStudy:
         with open(path, "w", encoding="utf-8", newline="\n") as handle:
             handle.write("\n".join(lines) + "\n")
 
-    def summary(self):
+    def summary(self) -> str:
         """A short text table (kN, mm, km/h)."""
         head = (
             f"{self.defect.name or 'defect'}: W = {self.load / 1e3:g} kN, "
@@ -205,7 +209,7 @@ class ImpactStudy:
         )
         return "\n".join(lines)
 
-    def run(self, speed):
+    def run(self, speed) -> SimulationResult:
         """Re-run one speed and return its full :class:`wheelrail.SimulationResult`.
 
         A studied speed is re-run with the step it used; another speed with the step rule of
@@ -230,7 +234,7 @@ class ImpactStudy:
         )
 
     # --------------------------------------------------------------------------------- plots
-    def plot_peaks(self, ax=None):
+    def plot_peaks(self, ax=None) -> Any:
         """Peak and minimum f_v and peak |f_l| against speed, the static load and the
         contact-loss speed marked.  Returns the figure (needs matplotlib)."""
         import matplotlib.pyplot as plt
@@ -268,7 +272,7 @@ class ImpactStudy:
         ax.legend(fontsize=8)
         return fig
 
-    def plot_histories(self, speeds, *, window=None):
+    def plot_histories(self, speeds, *, window=None) -> Any:
         """f_v and f_l against time around the impact at a few speeds (m/s).  Returns the
         figure (needs matplotlib).  ``window``: (before, after) the defect's arrival, s."""
         import matplotlib.pyplot as plt
@@ -281,6 +285,7 @@ class ImpactStudy:
             t = res.time - self.lead
             keep = (t >= -before) & (t <= after)
             label = f"{v * 3.6:g} km/h"
+            assert res.vertical_force is not None and res.lateral_force is not None  # all kept
             axes[0].plot(t[keep] * 1e3, res.vertical_force[keep] / 1e3, lw=1, label=label)
             axes[1].plot(t[keep] * 1e3, res.lateral_force[keep] / 1e3, lw=1, label=label)
         axes[0].axhline(self.load / 1e3, color="k", ls="--", lw=0.8)

@@ -12,7 +12,8 @@ from .. import _core
 from .. import _validation as validation
 from ..paper import SETTLE, SPEED
 from ..track.discrete import DiscreteTrack
-from ._kernel import (
+from ._kernel import (  # _kernel_args: its earlier home, still imported from here
+    _kernel_args,  # noqa: F401
     checked_every,
     checked_outputs,
     discrete_track,
@@ -23,8 +24,6 @@ from ._kernel import (
     stability_limit,
 )
 from .result import SimulationResult, settle_index
-
-from ._kernel import _kernel_args  # noqa: F401  (its earlier home, still imported from here)
 
 __all__ = ["simulate", "stable_time_step"]
 

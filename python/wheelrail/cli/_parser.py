@@ -43,7 +43,19 @@ def build_parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     sub.required = True
 
-    # ---------------------------------------------------------------------------- reproduce
+    rep = _add_reproduce(sub)
+    sim = _add_simulate(sub)
+    ens = _add_ensemble(sub)
+    imp = _add_impact(sub)
+    swp = _add_sweep(sub)
+    parser.set_defaults(
+        _commands={"reproduce": rep, "simulate": sim, "ensemble": ens, "impact": imp, "sweep": swp}
+    )
+    return parser
+
+
+def _add_reproduce(sub) -> argparse.ArgumentParser:
+    """The ``reproduce`` command: the paper's four cases, figures and findings."""
     rep = sub.add_parser(
         "reproduce",
         allow_abbrev=False,
@@ -75,8 +87,11 @@ def build_parser() -> argparse.ArgumentParser:
     )  # fmt: skip
     rep.add_argument("--quiet", action="store_true", help="no progress on stderr")
     add_model_options(rep, case=False)
+    return rep
 
-    # ----------------------------------------------------------------------------- simulate
+
+def _add_simulate(sub) -> argparse.ArgumentParser:
+    """The ``simulate`` command: one case, its roughness and what it writes."""
     sim = sub.add_parser(
         "simulate",
         allow_abbrev=False,
@@ -112,8 +127,11 @@ def build_parser() -> argparse.ArgumentParser:
         "--every", type=positive_count, default=1, metavar="K",
         help="keep every K-th sample of the series (default: 1); statistics use every step",
     )  # fmt: skip
+    return sim
 
-    # ----------------------------------------------------------------------------- ensemble
+
+def _add_ensemble(sub) -> argparse.ArgumentParser:
+    """The ``ensemble`` command: a Monte Carlo ensemble of roughness realisations."""
     ens = sub.add_parser(
         "ensemble",
         allow_abbrev=False,
@@ -140,7 +158,11 @@ def build_parser() -> argparse.ArgumentParser:
     e.add_argument("--chunk", type=positive_count, help="realisations per chunk (a progress step)")
     e.add_argument("--plot", action="store_true", help="also write band_percentiles.png")
     e.add_argument("--quiet", action="store_true", help="no progress bar on stderr")
-    # ------------------------------------------------------------------------------- impact
+    return ens
+
+
+def _add_impact(sub) -> argparse.ArgumentParser:
+    """The ``impact`` command: one defect at many speeds."""
     imp = sub.add_parser(
         "impact",
         allow_abbrev=False,
@@ -189,7 +211,11 @@ def build_parser() -> argparse.ArgumentParser:
     imp.add_argument("--out", required=True, metavar="DIR", help="output directory (created)")
     imp.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
     add_model_options(imp, speed=False)
-    # -------------------------------------------------------------------------------- sweep
+    return imp
+
+
+def _add_sweep(sub) -> argparse.ArgumentParser:
+    """The ``sweep`` command: ensembles over a grid of model parameters."""
     swp = sub.add_parser(
         "sweep",
         allow_abbrev=False,
@@ -230,7 +256,4 @@ def build_parser() -> argparse.ArgumentParser:
     e.add_argument("--workers", type=positive_count, help="threads (default: all cores)")
     e.add_argument("--no-figures", action="store_true", help="skip sweep.png")
     e.add_argument("--quiet", action="store_true", help="no progress on stderr")
-    parser.set_defaults(
-        _commands={"reproduce": rep, "simulate": sim, "ensemble": ens, "impact": imp, "sweep": swp}
-    )
-    return parser
+    return swp

@@ -162,15 +162,7 @@ def simulate(
     args, (track, wheel, contact) = kernel_args(
         load, offset, speed, lateral, None if discrete is not None else track, wheel, contact
     )
-    r = np.asarray(roughness)
-    if r.ndim != 1:
-        raise validation.error("roughness", f"expected a 1-D array, got shape {r.shape}")
-    if r.dtype == bool or not (
-        np.issubdtype(r.dtype, np.floating) or np.issubdtype(r.dtype, np.integer)
-    ):
-        raise validation.error("roughness", f"expected real numbers, got dtype {r.dtype}")
-    # Contiguous and aligned (an unpickled array can be unaligned, which the kernel refuses).
-    r = np.require(r, dtype=np.float64, requirements=["C", "A"])
+    r = _roughness(roughness)
     dt = validation.real("dt", dt)
     names = checked_outputs(outputs)
     every = checked_every(every)
@@ -185,6 +177,27 @@ def simulate(
         return simulate_discrete(
             r, dt, args, discrete, wheel, contact, limit, names, every, settle, position, moving
         )
+    return _simulate_continuous(r, dt, args, track, wheel, contact, limit, names, every, settle)
+
+
+def _roughness(roughness) -> np.ndarray:
+    """The roughness as the kernel takes it: a 1-D real array, float64, contiguous and aligned
+    (an unpickled array can be unaligned, which the kernel refuses); else an InputError."""
+    r = np.asarray(roughness)
+    if r.ndim != 1:
+        raise validation.error("roughness", f"expected a 1-D array, got shape {r.shape}")
+    if r.dtype == bool or not (
+        np.issubdtype(r.dtype, np.floating) or np.issubdtype(r.dtype, np.integer)
+    ):
+        raise validation.error("roughness", f"expected real numbers, got dtype {r.dtype}")
+    return np.require(r, dtype=np.float64, requirements=["C", "A"])
+
+
+def _simulate_continuous(
+    r, dt, args, track, wheel, contact, limit, names, every, settle
+) -> SimulationResult:
+    """:func:`simulate` on the continuous track (a :class:`~wheelrail.TrackModel`): the kernel
+    checks ``dt`` itself only when it is beyond the cached ``limit``."""
     out = _core.simulate(
         r,
         dt,

@@ -380,6 +380,77 @@ def _series(profile, speed, dt, lead, tail):
     return profile.series(dt, duration, speed=speed, start=start, repeat=False)
 
 
+def _checked_arguments(
+    defect, speeds, dt, lead, tail, workers, trajectory, wheel_radius, simulate_options
+) -> tuple[np.ndarray, int | None, bool, float]:
+    """:func:`impact_study`'s own arguments checked (the model's are simulate()'s): the
+    speeds, the worker count, the trajectory switch and the rolling radius."""
+    if not isinstance(defect, Profile):
+        raise validation.error(
+            "defect",
+            f"expected a wheelrail.Profile, got {type(defect).__name__}",
+        )
+    v = check_speeds(speeds)
+    for name, value in (("dt", dt), ("lead", lead), ("tail", tail)):
+        validation.positive(name, value)  # s
+    if workers is not None:
+        workers = validation.integer("workers", workers, minimum=1)
+    trajectory = validation.boolean("trajectory", trajectory)
+    unknown = sorted(set(simulate_options) - _MODEL_OPTIONS)
+    if unknown:
+        raise validation.error(
+            unknown[0],
+            f"not a model option of impact_study (expected some of {sorted(_MODEL_OPTIONS)}), "
+            f"got {unknown[0]}={simulate_options[unknown[0]]!r}",
+        )
+    own = None if defect.period is None else defect.period / (2.0 * np.pi)
+    wheel_radius = _wheel_radius(wheel_radius, simulate_options.get("wheel"))
+    if wheel_radius is None:
+        wheel_radius = DEFAULT_WHEEL_RADIUS if own is None else own
+    wheel_radius = validation.positive("wheel_radius", wheel_radius)
+    if own is not None and abs(wheel_radius - own) > 1e-9 * own:
+        raise validation.error(
+            "wheel_radius",
+            f"the wheel defect repeats every {defect.period:.6g} m (R = {own:.6g} m); a different "
+            f"rolling radius contradicts it, got {wheel_radius!r} m",
+        )
+    return v, workers, trajectory, wheel_radius
+
+
+def _impact_row(drive, speed, dt, load, offset, lead, tail, landing, options) -> tuple:
+    """One speed of :func:`impact_study`: its run (the step halved up to :data:`RETRIES` times
+    if the kernel's stability check stops it) tabulated as the study's row."""
+    from ..simulation.run import simulate
+
+    h = _step_rule(dt, speed, load, offset, options)
+    placed = _placed(options, landing, speed, lead)
+    for attempt in range(RETRIES + 1):
+        r = _series(drive, speed, h, lead, tail)
+        try:
+            res = simulate(r, h, load=load, offset=offset, speed=speed, **placed)
+            break
+        except SimulationError as exc:
+            if attempt == RETRIES:
+                raise SimulationError(
+                    f"speed {speed!r} m/s ({speed * 3.6:g} km/h), dt = {h:g} s: {exc}"
+                ) from exc
+            h *= 0.5
+    f_v, f_l, x_r, y_r = res.vertical_force, res.lateral_force, res.rail_vertical, res.rail_lateral
+    assert f_v is not None and f_l is not None and x_r is not None and y_r is not None  # all kept
+    c = res.in_contact
+    assert c is not None  # always kept
+    return (
+        float(f_v.max()),
+        float(f_v.min()),
+        float(np.count_nonzero(~c) * h),  # at the step this speed ran with
+        int(np.count_nonzero(~c[:-1] & c[1:])),
+        float(np.abs(f_l).max()),
+        float(x_r.max()),
+        float(np.abs(y_r).max()),
+        h,
+    )
+
+
 def impact_study(
     defect,
     speeds,
@@ -462,35 +533,9 @@ def impact_study(
     """
     from ..simulation.run import simulate
 
-    if not isinstance(defect, Profile):
-        raise validation.error(
-            "defect",
-            f"expected a wheelrail.Profile, got {type(defect).__name__}",
-        )
-    v = check_speeds(speeds)
-    for name, value in (("dt", dt), ("lead", lead), ("tail", tail)):
-        validation.positive(name, value)  # s
-    if workers is not None:
-        workers = validation.integer("workers", workers, minimum=1)
-    trajectory = validation.boolean("trajectory", trajectory)
-    unknown = sorted(set(simulate_options) - _MODEL_OPTIONS)
-    if unknown:
-        raise validation.error(
-            unknown[0],
-            f"not a model option of impact_study (expected some of {sorted(_MODEL_OPTIONS)}), "
-            f"got {unknown[0]}={simulate_options[unknown[0]]!r}",
-        )
-    own = None if defect.period is None else defect.period / (2.0 * np.pi)
-    wheel_radius = _wheel_radius(wheel_radius, simulate_options.get("wheel"))
-    if wheel_radius is None:
-        wheel_radius = DEFAULT_WHEEL_RADIUS if own is None else own
-    wheel_radius = validation.positive("wheel_radius", wheel_radius)
-    if own is not None and abs(wheel_radius - own) > 1e-9 * own:
-        raise validation.error(
-            "wheel_radius",
-            f"the wheel defect repeats every {defect.period:.6g} m (R = {own:.6g} m); a different "
-            f"rolling radius contradicts it, got {wheel_radius!r} m",
-        )
+    v, workers, trajectory, wheel_radius = _checked_arguments(
+        defect, speeds, dt, lead, tail, workers, trajectory, wheel_radius, simulate_options
+    )
     drive = defect.trajectory(wheel_radius) if trajectory else defect
     _changes(drive)
     # the argument checks and the static state once, on smooth rail (fails fast on bad options)
@@ -506,30 +551,7 @@ def impact_study(
     )
 
     def one(speed):
-        h = _step_rule(dt, speed, load, offset, simulate_options)
-        options = _placed(simulate_options, landing, speed, lead)
-        for attempt in range(RETRIES + 1):
-            r = _series(drive, speed, h, lead, tail)
-            try:
-                res = simulate(r, h, load=load, offset=offset, speed=speed, **options)
-                break
-            except SimulationError as exc:
-                if attempt == RETRIES:
-                    raise SimulationError(
-                        f"speed {speed!r} m/s ({speed * 3.6:g} km/h), dt = {h:g} s: {exc}"
-                    ) from exc
-                h *= 0.5
-        c = res.in_contact
-        return (
-            float(res.vertical_force.max()),
-            float(res.vertical_force.min()),
-            float(np.count_nonzero(~c) * h),  # at the step this speed ran with
-            int(np.count_nonzero(~c[:-1] & c[1:])),
-            float(np.abs(res.lateral_force).max()),
-            float(res.rail_vertical.max()),
-            float(np.abs(res.rail_lateral).max()),
-            h,
-        )
+        return _impact_row(drive, speed, dt, load, offset, lead, tail, landing, simulate_options)
 
     n_workers = workers or min(available_cores(), v.size)
     if n_workers == 1:

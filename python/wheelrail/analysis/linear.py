@@ -271,6 +271,116 @@ def _track_receptances(track, position, fr: np.ndarray) -> tuple[np.ndarray, ...
 _FV, _FL, _FLW, _XW, _YW, _YM, _XR, _YR = range(8)
 
 
+def _contact_system(p, fr, s, h_v, h_ll, h_lt, h_tt) -> tuple[np.ndarray, np.ndarray]:
+    """The per-frequency linear system ``a z = b r`` of the contact (L2)-(L8) at the
+    frequencies ``fr`` (``s = 2 pi i fr``), from the track's receptances at the contact."""
+    delta, h, k_h, k_t, c, m = p.delta, p.h, p.k_h, p.k_t, p.c, p.m
+    lateral, wheel, speed = p.lateral, p.wheel, p.speed
+    # Contact-point receptances (L7).
+    g_vv = h_v + delta**2 * h_tt
+    g_vl = delta * (h_lt + 0.5 * h * h_tt)
+    g_ll = h_ll + h * h_lt + 0.25 * h * h * h_tt
+
+    n = fr.size
+    a = np.zeros((n, 8, 8), dtype=complex)
+    b = np.zeros((n, 8), dtype=complex)
+    # (L2) Hertz, linearised:  f_v/k_H - x_w + x_r = -r
+    a[:, 0, _FV] = 1.0
+    a[:, 0, _XW] = -1.0
+    a[:, 0, _XR] = 1.0
+    b[:, 0] = -1.0
+    flexible = wheel.modes is not None
+    if flexible:
+        # (L3w)-(L4w) the flexible wheel's contact point under the forces on the wheel,
+        # (-f_v, -f'_l): [x_wc, y_wc] = -H_w [f_v, f'_l] (docs/linear.md); _XW and _YW are the
+        # contact point's displacements.
+        w_vv, w_vl, w_ll = wheel_receptances(fr, wheel, speed=speed)
+        a[:, 1, _XW] = 1.0
+        a[:, 1, _FV] = k_h * w_vv
+        a[:, 1, _FLW] = k_h * w_vl
+    else:
+        # (L3) wheel, vertical:  M_wx s^2 x_w + f_v = 0
+        a[:, 1, _XW] = wheel.vertical_mass * s**2 / k_h
+        a[:, 1, _FV] = 1.0
+    # (L8) contact-point rail displacements:  [x_r, y_r] = G [f_v, f_l]
+    a[:, 2, _XR] = 1.0
+    a[:, 2, _FV] = -k_h * g_vv
+    a[:, 2, _FL] = -k_h * g_vl
+    a[:, 3, _YR] = 1.0
+    a[:, 3, _FV] = -k_h * g_vl
+    a[:, 3, _FL] = -k_h * g_ll
+    if flexible:
+        a[:, 4, _YW] = 1.0
+        a[:, 4, _FV] = k_h * w_vl
+        a[:, 4, _FLW] = k_h * w_ll
+    else:
+        # (L4) wheel, lateral:  M_wy s^2 y_w + f'_l = 0
+        a[:, 4, _YW] = wheel.lateral_mass * s**2 / k_h
+        a[:, 4, _FLW] = 1.0
+    # (L6) small mass:  m s^2 y_m - f'_l + f_l = 0
+    a[:, 5, _YM] = m * s**2 / k_h
+    a[:, 5, _FLW] = -1.0
+    a[:, 5, _FL] = 1.0
+    if lateral:
+        # (L5a) contact spring:  f_l - k_T (y_m - y_r) = 0
+        a[:, 6, _FL] = 1.0
+        a[:, 6, _YM] = -k_t / k_h
+        a[:, 6, _YR] = k_t / k_h
+        # (L5b) creep damper:  f'_l - c s (y_w - y_m) = 0
+        a[:, 7, _FLW] = 1.0
+        a[:, 7, _YW] = -c * s / k_h
+        a[:, 7, _YM] = c * s / k_h
+    else:
+        # (L5') no lateral interaction:  f_l = f'_l = 0
+        a[:, 6, _FL] = 1.0
+        a[:, 7, _FLW] = 1.0
+
+    return a, b
+
+
+def _responses(z, p, s, h_lt, h_tt, shape) -> dict[str, np.ndarray]:
+    """The responses of :class:`LinearResponse` from the solved unknowns ``z``: the forces
+    scaled back by k_H, the torque and head rotation (L10)-(L11), the wheel's rigid-body motion,
+    each read-only with the frequencies' ``shape``."""
+    delta, h, k_h, lateral, wheel = p.delta, p.h, p.k_h, p.lateral, p.wheel
+    flexible = wheel.modes is not None
+    if not lateral:
+        # (L5') makes these exactly zero; drop the rounding residue of the solve.
+        z[:, [_FL, _FLW, _YW, _YM]] = 0.0
+    f_v = k_h * z[:, _FV]
+    f_l = k_h * z[:, _FL]
+    # (L10)-(L11) torque about the head centre and head rotation.
+    f_t = delta * f_v + 0.5 * h * f_l
+    theta = h_lt * f_l + h_tt * f_t
+    f_lw = k_h * z[:, _FLW]
+    x_w: np.ndarray
+    y_w: np.ndarray
+    if flexible:
+        # The rigid body alone: a free mass under the force on the wheel (L3)-(L4).
+        x_w = -f_v / (wheel.vertical_mass * s**2)
+        y_w = -f_lw / (wheel.lateral_mass * s**2)
+    else:
+        x_w, y_w = z[:, _XW], z[:, _YW]
+
+    out = {
+        "vertical_force": f_v,
+        "lateral_force": f_l,
+        "lateral_force_wheel": f_lw,
+        "wheel_vertical": x_w,
+        "rail_vertical": z[:, _XR],
+        "wheel_lateral": y_w,
+        "rail_lateral": z[:, _YR],
+        "rail_rotation": theta,
+        "wheel_contact_vertical": z[:, _XW],
+        "wheel_contact_lateral": z[:, _YW],
+    }
+    for key, value in out.items():
+        value = np.ascontiguousarray(value).reshape(shape)
+        value.flags.writeable = False
+        out[key] = value
+    return out
+
+
 def transfer_functions(
     f,
     *,
@@ -378,122 +488,28 @@ def transfer_functions(
     """
     freq = _frequencies(f)
     p = _linearisation(load, offset, speed, lateral, track, wheel, contact)
-    load, delta, speed, lateral = p.load, p.delta, p.speed, p.lateral
-    track, wheel, contact = p.track, p.wheel, p.contact
-    k_h, k_t, c, h, m = p.k_h, p.k_t, p.c, p.h, p.m
-
     shape = freq.shape
     fr = freq.reshape(-1)
     s = 2j * np.pi * fr
-    h_v, h_ll, h_lt, h_tt = _track_receptances(track, position, fr)
+    h_v, h_ll, h_lt, h_tt = _track_receptances(p.track, position, fr)
 
-    # Contact-point receptances (L7).
-    g_vv = h_v + delta**2 * h_tt
-    g_vl = delta * (h_lt + 0.5 * h * h_tt)
-    g_ll = h_ll + h * h_lt + 0.25 * h * h * h_tt
-
+    a, b = _contact_system(p, fr, s, h_v, h_ll, h_lt, h_tt)
     n = fr.size
-    a = np.zeros((n, 8, 8), dtype=complex)
-    b = np.zeros((n, 8), dtype=complex)
-    # (L2) Hertz, linearised:  f_v/k_H - x_w + x_r = -r
-    a[:, 0, _FV] = 1.0
-    a[:, 0, _XW] = -1.0
-    a[:, 0, _XR] = 1.0
-    b[:, 0] = -1.0
-    flexible = wheel.modes is not None
-    if flexible:
-        # (L3w)-(L4w) the flexible wheel's contact point under the forces on the wheel,
-        # (-f_v, -f'_l): [x_wc, y_wc] = -H_w [f_v, f'_l] (docs/linear.md); _XW and _YW are the
-        # contact point's displacements.
-        w_vv, w_vl, w_ll = wheel_receptances(fr, wheel, speed=speed)
-        a[:, 1, _XW] = 1.0
-        a[:, 1, _FV] = k_h * w_vv
-        a[:, 1, _FLW] = k_h * w_vl
-    else:
-        # (L3) wheel, vertical:  M_wx s^2 x_w + f_v = 0
-        a[:, 1, _XW] = wheel.vertical_mass * s**2 / k_h
-        a[:, 1, _FV] = 1.0
-    # (L8) contact-point rail displacements:  [x_r, y_r] = G [f_v, f_l]
-    a[:, 2, _XR] = 1.0
-    a[:, 2, _FV] = -k_h * g_vv
-    a[:, 2, _FL] = -k_h * g_vl
-    a[:, 3, _YR] = 1.0
-    a[:, 3, _FV] = -k_h * g_vl
-    a[:, 3, _FL] = -k_h * g_ll
-    if flexible:
-        a[:, 4, _YW] = 1.0
-        a[:, 4, _FV] = k_h * w_vl
-        a[:, 4, _FLW] = k_h * w_ll
-    else:
-        # (L4) wheel, lateral:  M_wy s^2 y_w + f'_l = 0
-        a[:, 4, _YW] = wheel.lateral_mass * s**2 / k_h
-        a[:, 4, _FLW] = 1.0
-    # (L6) small mass:  m s^2 y_m - f'_l + f_l = 0
-    a[:, 5, _YM] = m * s**2 / k_h
-    a[:, 5, _FLW] = -1.0
-    a[:, 5, _FL] = 1.0
-    if lateral:
-        # (L5a) contact spring:  f_l - k_T (y_m - y_r) = 0
-        a[:, 6, _FL] = 1.0
-        a[:, 6, _YM] = -k_t / k_h
-        a[:, 6, _YR] = k_t / k_h
-        # (L5b) creep damper:  f'_l - c s (y_w - y_m) = 0
-        a[:, 7, _FLW] = 1.0
-        a[:, 7, _YW] = -c * s / k_h
-        a[:, 7, _YM] = c * s / k_h
-    else:
-        # (L5') no lateral interaction:  f_l = f'_l = 0
-        a[:, 6, _FL] = 1.0
-        a[:, 7, _FLW] = 1.0
-
     z = np.linalg.solve(a, b[..., None])[..., 0] if n else np.zeros((0, 8), dtype=complex)
 
-    if not lateral:
-        # (L5') makes these exactly zero; drop the rounding residue of the solve.
-        z[:, [_FL, _FLW, _YW, _YM]] = 0.0
-    f_v = k_h * z[:, _FV]
-    f_l = k_h * z[:, _FL]
-    # (L10)-(L11) torque about the head centre and head rotation.
-    f_t = delta * f_v + 0.5 * h * f_l
-    theta = h_lt * f_l + h_tt * f_t
-    f_lw = k_h * z[:, _FLW]
-    x_w: np.ndarray
-    y_w: np.ndarray
-    if flexible:
-        # The rigid body alone: a free mass under the force on the wheel (L3)-(L4).
-        x_w = -f_v / (wheel.vertical_mass * s**2)
-        y_w = -f_lw / (wheel.lateral_mass * s**2)
-    else:
-        x_w, y_w = z[:, _XW], z[:, _YW]
-
-    out = {
-        "vertical_force": f_v,
-        "lateral_force": f_l,
-        "lateral_force_wheel": f_lw,
-        "wheel_vertical": x_w,
-        "rail_vertical": z[:, _XR],
-        "wheel_lateral": y_w,
-        "rail_lateral": z[:, _YR],
-        "rail_rotation": theta,
-        "wheel_contact_vertical": z[:, _XW],
-        "wheel_contact_lateral": z[:, _YW],
-    }
-    for key, value in out.items():
-        value = np.ascontiguousarray(value).reshape(shape)
-        value.flags.writeable = False
-        out[key] = value
+    out = _responses(z, p, s, h_lt, h_tt, shape)
     freq = freq.copy()
     freq.flags.writeable = False
     return LinearResponse(
         frequency=freq,
         **out,
-        hertz_stiffness=k_h,
-        lateral_stiffness=k_t,
-        creep_damping=c,
-        load=load,
-        offset=delta,
-        speed=speed,
-        lateral=lateral,
+        hertz_stiffness=p.k_h,
+        lateral_stiffness=p.k_t,
+        creep_damping=p.c,
+        load=p.load,
+        offset=p.delta,
+        speed=p.speed,
+        lateral=p.lateral,
     )
 
 

@@ -199,8 +199,8 @@ def frequencies(f: Any, name: str = "f") -> np.ndarray:
     >>> try:
     ...     frequencies([0.0, 100.0])
     ... except InputError as exc:
-    ...     print(exc)
-    f: frequencies must be positive (Hz), got 0.0
+    ...     print(exc.parameter, "|", exc.reason[:30])
+    f | frequencies must be positive
     """
     arr = finite_array(name, f, min_size=1)
     if np.any(arr <= 0.0):

@@ -337,6 +337,129 @@ def _material(youngs_modulus, poisson_ratio, density, E, nu, rho) -> tuple[float
     return e, n, r
 
 
+def _checked_run(poly, contact, harmonics, fmax, mesh_size, contact_angle, damping) -> tuple:
+    """:func:`analyse`'s run parameters checked: ``(fmax, harmonics, damping per harmonic,
+    contact angle, contact point, mesh size)``; an InputError naming the parameter."""
+    fmax = real("fmax", fmax)
+    if fmax <= 0.0:
+        raise fail("fmax", f"must be positive, got {fmax} Hz")
+    ns = _harmonics(harmonics)
+    zeta = _damping(damping, ns)
+    gamma = real("contact_angle", contact_angle)
+    if not abs(gamma) < 0.5 * math.pi:
+        raise fail("contact_angle", f"must be in (-pi/2, pi/2) rad, got {gamma}")
+    try:
+        c = np.array(contact, dtype=np.float64)
+    except (TypeError, ValueError) as exc:
+        raise fail("contact", f"expected an (r, z) point, got {contact!r}") from exc
+    if c.shape != (2,) or not np.all(np.isfinite(c)):
+        raise fail("contact", f"expected a finite (r, z) point, got {contact!r}")
+    area = signed_area(poly)
+    if mesh_size is None:
+        h = math.sqrt(area / 866.0)  # about 2000 near-equilateral triangles (area 0.433 h^2)
+    else:
+        h = real("mesh_size", mesh_size)
+        if h <= 0.0:
+            raise fail("mesh_size", f"must be positive, got {h} m")
+        if area / (0.433 * h * h) > MAX_TRIANGLES:
+            raise fail(
+                "mesh_size",
+                f"{h} m gives about {area / (0.433 * h * h):.3g} triangles, more than "
+                f"{MAX_TRIANGLES}; use a coarser mesh",
+            )
+    return fmax, ns, zeta, gamma, c, h
+
+
+def _clamp(clamped_radius, locs, poly, size, nscalar, contact_node) -> tuple:
+    """``(clamp radius or None, the clamped P2 nodes)``: the nodes at r <= ``clamped_radius``,
+    which must clamp some node, not all, and not the contact point."""
+    clamp_r = None
+    if clamped_radius is not None:
+        clamp_r = real("clamped_radius", clamped_radius)
+        clamped = locs[0] <= clamp_r + 1e-9 * size
+        if not np.any(clamped):
+            raise fail(
+                "clamped_radius",
+                f"clamps no node: the outline's smallest radius is {poly[:, 0].min()} m, "
+                f"got {clamp_r} m",
+            )
+        if np.all(clamped):
+            raise fail("clamped_radius", f"clamps the whole section, got {clamp_r} m")
+    else:
+        clamped = np.zeros(nscalar, dtype=bool)
+    if clamped[contact_node]:
+        raise fail("clamped_radius", f"clamps the contact point, got {clamp_r} m")
+
+    return clamp_r, clamped
+
+
+def _harmonic_rows(
+    n, basic, lam, mu, rho, comp, clamped, ndof, nscalar, fmax, f_rigid, clamp_r, zeta, cg, sg,
+    contact_node, probes, n_points,
+) -> list[tuple]:  # fmt: skip
+    """The modes of harmonic ``n`` below ``fmax`` seen at the contact, one row each: frequency,
+    damping, modal mass, the two shapes at the contact, n, the energy fractions, nodal circles
+    and the nodal shapes."""
+    rows: list[tuple] = []
+    K, M = _harmonic_matrices(n, basic, lam, mu, rho)
+    fixed = np.concatenate([c_[clamped] for c_ in comp])
+    if n == 0:
+        fixed = np.concatenate([fixed, comp[1]])  # torsion uncouples: not seen at the contact
+    free = np.setdiff1d(np.arange(ndof), fixed)
+    Kf = K[free][:, free]
+    Mf = M[free][:, free]
+    nfree = len(free)
+    wmax = 2.0 * math.pi * fmax
+    sigma = -((2.0 * math.pi * f_rigid) ** 2)  # a shift below every mode, rigid ones too
+    k = min(12, nfree - 2)
+    while True:
+        with _one_blas_thread():
+            vals, vecs = eigsh(Kf.tocsc(), k=k, M=Mf.tocsc(), sigma=sigma, which="LM")
+        order = np.argsort(vals)
+        vals, vecs = vals[order], vecs[:, order]
+        if vals[-1] > wmax**2 or k >= nfree - 2:
+            break
+        k = min(2 * k, nfree - 2)
+    for j in range(len(vals)):
+        w2 = vals[j]
+        if w2 > wmax**2 or (clamp_r is None and w2 < (2.0 * math.pi * f_rigid) ** 2):
+            continue
+        x = np.zeros(ndof)
+        x[free] = vecs[:, j]
+        x /= math.sqrt(float(x @ (M @ x)))  # 3-D modal mass 1 kg
+        U, V, W = (x[c_] for c_ in comp)
+        phi_v = cg * U[contact_node] + sg * W[contact_node]
+        phi_l = -sg * U[contact_node] + cg * W[contact_node]
+        a2 = phi_v * phi_v + phi_l * phi_l
+        if a2 <= 1e-24:  # no motion at the contact (an exact node): invisible there
+            continue
+        a = math.sqrt(a2)
+        sign = (
+            1.0
+            if (abs(phi_v) >= abs(phi_l) and phi_v > 0) or (abs(phi_l) > abs(phi_v) and phi_l > 0)
+            else -1.0
+        )
+        mass_block = M[:nscalar, :nscalar]
+        energy = [float(x[c_] @ (mass_block @ x[c_])) for c_ in comp]
+        dominant = (U, V, W)[int(np.argmax(energy))]
+        rows.append(
+            (
+                math.sqrt(w2) / (2.0 * math.pi),
+                zeta[n],
+                1.0 / a2,
+                sign * phi_v / a,
+                sign * phi_l / a,
+                n,
+                energy[2],
+                energy[0],
+                energy[1],
+                _sign_changes(probes @ dominant),
+                np.column_stack([U[:n_points], V[:n_points], W[:n_points]]),
+            )
+        )
+    return rows
+
+
 def analyse(
     outline,
     *,
@@ -370,33 +493,9 @@ def analyse(
     """
     poly = check_outline(outline)
     E, nu, rho = _material(youngs_modulus, poisson_ratio, density, E, nu, rho)
-    fmax = real("fmax", fmax)
-    if fmax <= 0.0:
-        raise fail("fmax", f"must be positive, got {fmax} Hz")
-    ns = _harmonics(harmonics)
-    zeta = _damping(damping, ns)
-    gamma = real("contact_angle", contact_angle)
-    if not abs(gamma) < 0.5 * math.pi:
-        raise fail("contact_angle", f"must be in (-pi/2, pi/2) rad, got {gamma}")
-    try:
-        c = np.array(contact, dtype=np.float64)
-    except (TypeError, ValueError) as exc:
-        raise fail("contact", f"expected an (r, z) point, got {contact!r}") from exc
-    if c.shape != (2,) or not np.all(np.isfinite(c)):
-        raise fail("contact", f"expected a finite (r, z) point, got {contact!r}")
-    area = signed_area(poly)
-    if mesh_size is None:
-        h = math.sqrt(area / 866.0)  # about 2000 near-equilateral triangles (area 0.433 h^2)
-    else:
-        h = real("mesh_size", mesh_size)
-        if h <= 0.0:
-            raise fail("mesh_size", f"must be positive, got {h} m")
-        if area / (0.433 * h * h) > MAX_TRIANGLES:
-            raise fail(
-                "mesh_size",
-                f"{h} m gives about {area / (0.433 * h * h):.3g} triangles, more than "
-                f"{MAX_TRIANGLES}; use a coarser mesh",
-            )
+    fmax, ns, zeta, gamma, c, h = _checked_run(
+        poly, contact, harmonics, fmax, mesh_size, contact_angle, damping
+    )
     poly, contact_vertex = insert_contact(poly, c)
     points, tri, vertex_index, nb = triangulate(poly, h)
     contact_node = int(vertex_index[contact_vertex])
@@ -408,22 +507,7 @@ def analyse(
     nscalar = locs.shape[1]
     ndof = 3 * nscalar
     comp = [np.arange(nscalar) + k * nscalar for k in range(3)]  # U, V, W
-    clamp_r = None
-    if clamped_radius is not None:
-        clamp_r = real("clamped_radius", clamped_radius)
-        clamped = locs[0] <= clamp_r + 1e-9 * size
-        if not np.any(clamped):
-            raise fail(
-                "clamped_radius",
-                f"clamps no node: the outline's smallest radius is {poly[:, 0].min()} m, "
-                f"got {clamp_r} m",
-            )
-        if np.all(clamped):
-            raise fail("clamped_radius", f"clamps the whole section, got {clamp_r} m")
-    else:
-        clamped = np.zeros(nscalar, dtype=bool)
-    if clamped[contact_node]:
-        raise fail("clamped_radius", f"clamps the contact point, got {clamp_r} m")
+    clamp_r, clamped = _clamp(clamped_radius, locs, poly, size, nscalar, contact_node)
 
     lam = E * nu / ((1.0 + nu) * (1.0 - 2.0 * nu))  # Lame constants
     mu = E / (2.0 * (1.0 + nu))
@@ -436,63 +520,10 @@ def analyse(
 
     rows: list[tuple] = []
     for n in ns:
-        K, M = _harmonic_matrices(n, basic, lam, mu, rho)
-        fixed = np.concatenate([c_[clamped] for c_ in comp])
-        if n == 0:
-            fixed = np.concatenate([fixed, comp[1]])  # torsion uncouples: not seen at the contact
-        free = np.setdiff1d(np.arange(ndof), fixed)
-        Kf = K[free][:, free]
-        Mf = M[free][:, free]
-        nfree = len(free)
-        wmax = 2.0 * math.pi * fmax
-        sigma = -((2.0 * math.pi * f_rigid) ** 2)  # a shift below every mode, rigid ones too
-        k = min(12, nfree - 2)
-        while True:
-            with _one_blas_thread():
-                vals, vecs = eigsh(Kf.tocsc(), k=k, M=Mf.tocsc(), sigma=sigma, which="LM")
-            order = np.argsort(vals)
-            vals, vecs = vals[order], vecs[:, order]
-            if vals[-1] > wmax**2 or k >= nfree - 2:
-                break
-            k = min(2 * k, nfree - 2)
-        for j in range(len(vals)):
-            w2 = vals[j]
-            if w2 > wmax**2 or (clamp_r is None and w2 < (2.0 * math.pi * f_rigid) ** 2):
-                continue
-            x = np.zeros(ndof)
-            x[free] = vecs[:, j]
-            x /= math.sqrt(float(x @ (M @ x)))  # 3-D modal mass 1 kg
-            U, V, W = (x[c_] for c_ in comp)
-            phi_v = cg * U[contact_node] + sg * W[contact_node]
-            phi_l = -sg * U[contact_node] + cg * W[contact_node]
-            a2 = phi_v * phi_v + phi_l * phi_l
-            if a2 <= 1e-24:  # no motion at the contact (an exact node): invisible there
-                continue
-            a = math.sqrt(a2)
-            sign = (
-                1.0
-                if (abs(phi_v) >= abs(phi_l) and phi_v > 0)
-                or (abs(phi_l) > abs(phi_v) and phi_l > 0)
-                else -1.0
-            )
-            mass_block = M[:nscalar, :nscalar]
-            energy = [float(x[c_] @ (mass_block @ x[c_])) for c_ in comp]
-            dominant = (U, V, W)[int(np.argmax(energy))]
-            rows.append(
-                (
-                    math.sqrt(w2) / (2.0 * math.pi),
-                    zeta[n],
-                    1.0 / a2,
-                    sign * phi_v / a,
-                    sign * phi_l / a,
-                    n,
-                    energy[2],
-                    energy[0],
-                    energy[1],
-                    _sign_changes(probes @ dominant),
-                    np.column_stack([U[: len(points)], V[: len(points)], W[: len(points)]]),
-                )
-            )
+        rows += _harmonic_rows(
+            n, basic, lam, mu, rho, comp, clamped, ndof, nscalar, fmax, f_rigid, clamp_r,
+            zeta, cg, sg, contact_node, probes, len(points),
+        )  # fmt: skip
     rows.sort(key=lambda row: (row[0], row[5]))
     col = list(zip(*rows)) if rows else [()] * 11
     wheel_modes = WheelModes(

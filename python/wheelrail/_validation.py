@@ -199,7 +199,7 @@ def frequencies(f: Any, name: str = "f") -> np.ndarray:
     >>> try:
     ...     frequencies([0.0, 100.0])
     ... except InputError as exc:
-    ...     print(exc.parameter, "|", exc.reason[:30])
+    ...     print(exc.parameter, "|", exc.reason[:28])
     f | frequencies must be positive
     """
     arr = finite_array(name, f, min_size=1)

@@ -269,7 +269,7 @@ def test_impact_study_on_a_discrete_track_is_simulate_there(moving_track):
         assert float(res.vertical_force.max()) == study.peak_vertical_force[i]
         assert float(res.vertical_force.min()) == study.min_vertical_force[i]
         assert float(np.abs(res.lateral_force).max()) == study.peak_lateral_force[i]
-        np.testing.assert_array_equal(study.run(v).vertical_force, res.vertical_force)
+        np.testing.assert_array_equal(study.simulate(v).vertical_force, res.vertical_force)
         # the defect lands mid-span: the contact is there at t = lead
         at = res.contact_position[0] + v * study.lead  # lead is not a whole number of steps
         bay = np.searchsorted(sleepers, at) - 1
@@ -337,3 +337,54 @@ def test_the_earlier_private_kernel_names_still_work():
     assert _kernel._stability_limit is _kernel.stability_limit
     assert _kernel._moving_run is _kernel.moving_run
     assert _kernel._discrete_track is _kernel.discrete_track
+
+
+# --------------------------------------------------------------- result-method vocabulary
+@pytest.fixture(scope="module")
+def small_study():
+    return wr.impact_study(wr.excitation.defects.dip(2e-4, 0.05), [20.0], dt=4e-6, workers=1)
+
+
+def test_impact_study_simulate_and_the_deprecated_run(small_study):
+    new = small_study.simulate(20.0)
+    old = _warns_once(DeprecationWarning, lambda: small_study.run(20.0), "simulate")
+    np.testing.assert_array_equal(old.vertical_force, new.vertical_force)
+    assert float(new.vertical_force.max()) == small_study.peak_vertical_force[0]
+
+
+def test_impact_study_to_npz(small_study, tmp_path):
+    small_study.to_npz(tmp_path / "study.npz")
+    with np.load(tmp_path / "study.npz") as data:
+        np.testing.assert_array_equal(
+            data["peak_vertical_force_N"], small_study.peak_vertical_force
+        )
+        assert float(data["load"]) == small_study.load
+
+
+def test_plot_histories_span_and_the_deprecated_window(small_study):
+    pytest.importorskip("matplotlib")
+    import matplotlib.pyplot as plt
+
+    new = small_study.plot_histories([20.0], span=(0.001, 0.01))
+    with pytest.warns(DeprecationWarning, match="span="):
+        old = small_study.plot_histories([20.0], window=(0.001, 0.01))
+    a, b = new.axes[0].lines[0].get_xydata(), old.axes[0].lines[0].get_xydata()
+    np.testing.assert_array_equal(a, b)
+    with pytest.raises(InputError, match="^window: "):
+        small_study.plot_histories([20.0], span=(0.001, 0.01), window=(0.001, 0.01))
+    plt.close("all")
+
+
+def test_to_pandas_on_every_result():
+    pytest.importorskip("pandas")
+    from wheelrail.analysis.linear import transfer_functions
+
+    res = wr.simulate(np.zeros(21), 4e-6, settle=0.0)
+    df = res.to_pandas()
+    np.testing.assert_array_equal(df.index.to_numpy(), res.time)
+    np.testing.assert_array_equal(df["vertical_force"].to_numpy(), res.vertical_force)
+    lin = transfer_functions([100.0, 1000.0])
+    np.testing.assert_array_equal(lin.to_pandas()["rail_vertical"].to_numpy(), lin.rail_vertical)
+    assert "k_H" in lin.summary()
+    with pytest.raises(InputError, match="^frequency: "):
+        transfer_functions([[100.0, 1000.0]]).to_pandas()

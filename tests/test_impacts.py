@@ -103,7 +103,7 @@ def test_table_csv_and_pandas(tmp_path):
     frame = study.to_pandas()
     assert list(frame.columns) == header and len(frame) == 2
     # re-running one speed gives the tabulated numbers exactly (same step, same input)
-    res = study.run(80 / 3.6)
+    res = study.simulate(80 / 3.6)
     assert res.vertical_force.max() == study.peak_vertical_force[1]
 
 

@@ -14,7 +14,7 @@ is an asperity.  Every transfer function is per metre of roughness.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import NamedTuple
+from typing import Any, ClassVar, NamedTuple
 
 import numpy as np
 import scipy.linalg
@@ -113,6 +113,50 @@ class LinearResponse:
     offset: float
     speed: float
     lateral: bool
+
+    #: The complex responses, in the order of the attributes.
+    RESPONSES: ClassVar[tuple[str, ...]] = (
+        "vertical_force",
+        "lateral_force",
+        "lateral_force_wheel",
+        "wheel_vertical",
+        "rail_vertical",
+        "wheel_lateral",
+        "rail_lateral",
+        "rail_rotation",
+        "wheel_contact_vertical",
+        "wheel_contact_lateral",
+    )
+
+    def to_pandas(self) -> Any:
+        """The responses as a :class:`pandas.DataFrame` of complex columns indexed by
+        ``frequency`` (Hz), for a 1-D :attr:`frequency` (needs pandas).
+
+        Examples
+        --------
+        >>> from wheelrail.analysis.linear import transfer_functions
+        >>> df = transfer_functions([100.0, 1000.0]).to_pandas()
+        >>> df.index.name, df.shape
+        ('frequency', (2, 10))
+        """
+        import pandas as pd
+
+        f = np.asarray(self.frequency)
+        if f.ndim != 1:
+            raise validation.error(
+                "frequency", f"to_pandas needs 1-D frequencies, got shape {f.shape}"
+            )
+        columns = {name: getattr(self, name) for name in self.RESPONSES}
+        return pd.DataFrame(columns, index=pd.Index(f, name="frequency"))
+
+    def summary(self) -> str:
+        """One line: the operating point and the linearised contact constants."""
+        return (
+            f"W = {self.load / 1e3:g} kN, offset = {self.offset * 1e3:g} mm, "
+            f"V = {self.speed * 3.6:g} km/h, lateral {'on' if self.lateral else 'off'}: "
+            f"k_H = {self.hertz_stiffness:.4g} N/m, k_T = {self.lateral_stiffness:.4g} N/m, "
+            f"c = {self.creep_damping:.4g} N s/m; {np.size(self.frequency)} frequencies"
+        )
 
     def __repr__(self) -> str:
         return (

@@ -5,6 +5,7 @@ from __future__ import annotations
 import functools
 import math
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -306,6 +307,24 @@ class SimulationResult:
                 f"wheel lateral drift: {self.wheel_lateral_drift * 1e6:.2f} um",
             ]
         )
+
+    def to_pandas(self) -> Any:
+        """The kept series as a :class:`pandas.DataFrame` indexed by ``time`` (s), one column
+        per kept series (SI units); the statistics are :attr:`statistics` (needs pandas).
+
+        Examples
+        --------
+        >>> import numpy as np, wheelrail as wr
+        >>> res = wr.simulate(np.zeros(11), 4e-6, outputs=["vertical_force"], settle=0.0)
+        >>> list(res.to_pandas().columns)
+        ['roughness', 'vertical_force', 'in_contact']
+        """
+        import pandas as pd
+
+        columns = {
+            k: getattr(self, k) for k in self.SERIES if k != "time" and getattr(self, k) is not None
+        }
+        return pd.DataFrame(columns, index=pd.Index(self.time, name="time"))
 
     def to_npz(self, path) -> None:
         """Save the kept series, the statistics and the scalar inputs to a ``.npz`` file."""

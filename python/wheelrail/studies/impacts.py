@@ -209,8 +209,9 @@ class ImpactStudy:
         )
         return "\n".join(lines)
 
-    def run(self, speed) -> SimulationResult:
-        """Re-run one speed and return its full :class:`wheelrail.SimulationResult`.
+    def simulate(self, speed) -> SimulationResult:
+        """Re-run one speed and return its full :class:`wheelrail.SimulationResult` (as
+        :meth:`wheelrail.EnsembleResult.simulate` re-runs one realisation).
 
         A studied speed is re-run with the step it used; another speed with the step rule of
         :func:`impact_study`.
@@ -232,6 +233,21 @@ class ImpactStudy:
             speed=speed,
             **_placed(self.simulate_options, self.position, speed, self.lead),
         )
+
+    def run(self, speed) -> SimulationResult:
+        """Deprecated spelling of :meth:`simulate` (a ``DeprecationWarning``, once)."""
+        validation.deprecated(
+            "ImpactStudy.run", "ImpactStudy.run() is deprecated, use ImpactStudy.simulate()"
+        )
+        return self.simulate(speed)
+
+    def to_npz(self, path) -> None:
+        """Save the table (:meth:`columns`) and the case's scalars to a ``.npz`` file."""
+        data: dict[str, Any] = {name: np.asarray(v) for name, v in self.columns().items()}
+        for k in ("load", "offset", "dt", "lead", "tail", "static_rail_vertical"):
+            data[k] = np.asarray(getattr(self, k))
+        data["static_rail_lateral"] = np.asarray(self.static_rail_lateral)
+        np.savez(path, **data)
 
     # --------------------------------------------------------------------------------- plots
     def plot_peaks(self, ax=None) -> Any:
@@ -272,16 +288,19 @@ class ImpactStudy:
         ax.legend(fontsize=8)
         return fig
 
-    def plot_histories(self, speeds, *, window=None) -> Any:
+    def plot_histories(self, speeds, *, span=None, window=None) -> Any:
         """f_v and f_l against time around the impact at a few speeds (m/s).  Returns the
-        figure (needs matplotlib).  ``window``: (before, after) the defect's arrival, s."""
+        figure (needs matplotlib).  ``span``: (before, after) the defect's arrival, s (default
+        (0.002, 0.025)); ``window`` is its deprecated spelling (in the package a window is a
+        spectral one, :func:`wheelrail.third_octave`)."""
         import matplotlib.pyplot as plt
 
         speeds = check_speeds(speeds)
-        before, after = (0.002, 0.025) if window is None else window
+        span = validation.alias("span", span, "window", window, where="ImpactStudy.plot_histories")
+        before, after = (0.002, 0.025) if span is None else span
         fig, axes = plt.subplots(2, 1, figsize=(7, 5.5), sharex=True, constrained_layout=True)
         for v in speeds:
-            res = self.run(v)
+            res = self.simulate(v)
             t = res.time - self.lead
             keep = (t >= -before) & (t <= after)
             label = f"{v * 3.6:g} km/h"

@@ -1,17 +1,12 @@
-"""The ``wheelrail`` command line: ``reproduce``, ``simulate``, ``ensemble``, ``impact``, ``sweep``.
+"""The options the ``wheelrail`` commands share and how they are read back.
 
-``wheelrail reproduce --out DIR`` runs the paper's section 5 cases and writes figures, results and
-the findings table (:mod:`wheelrail.studies.reproduction`); ``wheelrail simulate`` runs one case;
-``wheelrail
-ensemble`` runs a Monte Carlo ensemble (:func:`wheelrail.ensemble`); ``wheelrail impact`` runs one
-defect at many speeds (:func:`wheelrail.impact_study`); ``wheelrail sweep`` runs ensembles over a
-grid of model parameters (:func:`wheelrail.sweep`). They share one set of model options, built
-by :func:`add_model_options` and read back by :func:`model_from_args` (the same names, defaults and
-checks everywhere; ``reproduce`` takes the speed, wheel, contact and track options, its offsets,
-loads and lateral switch being the paper's cases; ``impact`` takes everything but the speed, which
-it sweeps). Bad arguments end with a message naming the parameter and exit code 2, never a
-traceback; a numerical failure (:class:`wheelrail.SimulationError`) exits with 1. Commands show
-progress on stderr (``--quiet`` silences it); the library functions they call are silent.
+:func:`add_model_options` adds the model options of every command (the operating point, one
+option per :class:`~wheelrail.Wheel` and :class:`~wheelrail.Contact` field, the track) and
+:func:`model_from_args` reads them back as the keyword arguments of :func:`wheelrail.simulate`
+(the same names, defaults and checks as the library).  Speeds are m/s everywhere, or carry a unit
+suffix (``38.9``, ``38.9m/s``, ``140km/h``; :func:`parse_speed`, :func:`parse_speeds`); the one
+exception, ``impact --speeds`` without a unit, is km/h with a ``FutureWarning``.  The file readers
+here rename a reader's ``path`` error to the option typed.
 """
 
 from __future__ import annotations
@@ -28,12 +23,25 @@ from .. import _validation as validation
 from .._core import InputError
 from ..contact import CREEP_LAWS, Contact
 from ..paper import SPEED
-from ..studies.impacts import _speeds
+from ..studies.impacts import check_speeds
 from ..track.model import REALISATIONS
 from ..wheel.modes import WheelModes
 from ..wheel.parameters import Wheel
 
-__all__ = ["add_model_options", "model_from_args", "parse_speeds"]
+__all__ = [
+    "SPEED_UNITS",
+    "add_model_options",
+    "model_from_args",
+    "parse_speed",
+    "parse_speed_list",
+    "parse_speeds",
+    "split_speed_unit",
+]
+
+#: The units a speed on the command line may carry, as a suffix (``38.9``, ``38.9m/s``,
+#: ``140km/h``): each unit's conversion to m/s, applied as a division (``v / 3.6``, the package's
+#: km/h convention everywhere).
+SPEED_UNITS: dict[str, float] = {"m/s": 1.0, "km/h": 3.6}
 
 #: Help for each Wheel / Contact field on the command line (option = field with "-" for "_").
 _WHEEL_HELP = {
@@ -65,7 +73,7 @@ def _seed(text: str) -> int:
     return value
 
 
-def _count(text: str) -> int:
+def positive_count(text: str) -> int:
     """A positive integer."""
     try:
         value = int(text)
@@ -76,7 +84,7 @@ def _count(text: str) -> int:
     return value
 
 
-def _number(text: str) -> float:
+def finite_number(text: str) -> float:
     """A finite float (argparse's float accepts 'nan' and 'inf')."""
     try:
         value = float(text)
@@ -87,13 +95,79 @@ def _number(text: str) -> float:
     return value
 
 
-def _pair(text: str) -> tuple[float, float]:
+def number_pair(text: str) -> tuple[float, float]:
     """Two finite numbers, ``A,B``."""
     parts = text.split(",")
     if len(parts) != 2:
         raise argparse.ArgumentTypeError(f"expected two numbers A,B, got {text!r}")
-    a, b = (_number(p) for p in parts)
+    a, b = (finite_number(p) for p in parts)
     return a, b
+
+
+def split_speed_unit(text: str) -> tuple[str, str | None]:
+    """``(number text, unit)`` of a speed with an optional unit suffix (a key of
+    :data:`SPEED_UNITS`; None for a bare number).
+
+    Examples
+    --------
+    >>> split_speed_unit("140km/h"), split_speed_unit("38.9 m/s"), split_speed_unit("38.9")
+    (('140', 'km/h'), ('38.9', 'm/s'), ('38.9', None))
+    """
+    t = str(text).strip()
+    for unit in SPEED_UNITS:
+        if t.lower().endswith(unit):
+            return t[: -len(unit)].strip(), unit
+    return t, None
+
+
+def to_m_s(values, unit: str | None, default: str) -> Any:
+    """Speeds in ``unit`` (None: ``default``) as m/s; m/s values are returned as they are."""
+    factor = SPEED_UNITS[default if unit is None else unit]
+    return values if factor == 1.0 else values / factor
+
+
+def parse_speed(text: str, *, default_unit: str = "m/s") -> float:
+    """One speed in m/s from ``38.9``, ``38.9m/s`` or ``140km/h`` (a bare number is in
+    ``default_unit``); ``argparse.ArgumentTypeError`` otherwise (the parser names the option).
+
+    Examples
+    --------
+    >>> parse_speed("38.9"), parse_speed("38.9m/s"), round(parse_speed("140km/h"), 4)
+    (38.9, 38.9, 38.8889)
+    """
+    number, unit = split_speed_unit(text)
+    value = finite_number(number) if number else None
+    if value is None:
+        raise argparse.ArgumentTypeError(
+            f"expected a speed such as 38.9, 38.9m/s or 140km/h, got {text!r}"
+        )
+    return float(to_m_s(value, unit, default_unit))
+
+
+def parse_speed_list(name: str, text: str, *, default_unit: str = "m/s") -> tuple[str, str | None]:
+    """``(text without its unit, unit or None)`` of a list or range of speeds (``10:200:10km/h``,
+    ``50km/h,120km/h``: one unit, after the last number or after each); an InputError naming
+    ``name`` for mixed units.
+
+    Examples
+    --------
+    >>> parse_speed_list("speeds", "50km/h,120km/h"), parse_speed_list("speed", "30:40:5")
+    (('50,120', 'km/h'), ('30:40:5', None))
+    """
+    text = str(text).strip()
+    separator = ":" if ":" in text else ","
+    parts = [split_speed_unit(p) for p in text.split(separator)]
+    units = {u for _, u in parts if u is not None}
+    if len(units) > 1 or (units and parts[-1][1] is None):
+        raise validation.error(
+            name, f"expected one unit (m/s or km/h) for every speed, after the last, got {text!r}"
+        )
+    return separator.join(n for n, _ in parts), (units.pop() if units else None)
+
+
+def _speed(text: str) -> float:
+    """``--speed``: m/s, or any unit of :data:`SPEED_UNITS` as a suffix."""
+    return parse_speed(text)
 
 
 def _on_off(text: str) -> bool:
@@ -118,13 +192,15 @@ def _add_wheel_mode_options(p) -> None:
     )  # fmt: skip
 
 
-def _add_common_run_options(p: argparse.ArgumentParser, *, duration: float, seed: int) -> None:
+def add_common_run_options(p: argparse.ArgumentParser, *, duration: float, seed: int) -> None:
     p.add_argument(
         "--seed", type=_seed, default=seed, help="roughness seed (default: %(default)s)"
     )  # fmt: skip
-    p.add_argument("--dt", type=_number, default=2e-6, help="time step, s (default: %(default)g)")
     p.add_argument(
-        "--duration", type=_number, default=duration,
+        "--dt", type=finite_number, default=2e-6, help="time step, s (default: %(default)g)"
+    )
+    p.add_argument(
+        "--duration", type=finite_number, default=duration,
         help="simulated time per run, s (default: %(default)g)",
     )  # fmt: skip
     p.add_argument(
@@ -134,11 +210,11 @@ def _add_common_run_options(p: argparse.ArgumentParser, *, duration: float, seed
     )  # fmt: skip
 
 
-class _Axis(argparse.Action):
+class AxisAction(argparse.Action):
     """Keep an option's text as a grid axis, in the order the axes were given (``--grid
     NAME=VALUES`` and, for ``sweep``, ``--load``, ``--offset``, ``--speed``, ``--lateral``)."""
 
-    def __call__(self, parser, namespace, values, option_string=None):
+    def __call__(self, parser, namespace, values, option_string=None) -> None:
         if self.dest == "grid":
             name, sep, text = str(values).partition("=")
             if not sep or not name.strip():
@@ -184,7 +260,7 @@ def add_model_options(
     (0.03, False, 595.0)
     """
     g = p.add_argument_group("case")
-    number: dict = {"action": _Axis} if axes else {"type": _number}
+    number: dict = {"action": AxisAction} if axes else {"type": finite_number}
     sweeps = " (or an axis: START:STOP:STEP or A,B,...)" if axes else ""
     if case:
         g.add_argument(
@@ -198,7 +274,7 @@ def add_model_options(
         )  # fmt: skip
         lat = g.add_mutually_exclusive_group()
         lat.add_argument(
-            "--lateral", **({"action": _Axis} if axes else {"type": _on_off}), default=True,
+            "--lateral", **({"action": AxisAction} if axes else {"type": _on_off}), default=True,
             metavar="{on,off}",
             help="lateral interaction on or off (off: the paper's Figure 12 case; default: "
             f"on){' (or the axis on,off)' if axes else ''}",
@@ -209,16 +285,17 @@ def add_model_options(
         )  # fmt: skip
     if speed:
         g.add_argument(
-        "--speed", **number, default=SPEED,
-        help=f"V, train speed, m/s (default: {SPEED:.2f} = 140 km/h; at most the rail speed "
-        f"record, {validation.MAX_SPEED:.1f}); shifts the roughness bands too{sweeps}",
+        "--speed", **({"action": AxisAction} if axes else {"type": _speed}), default=SPEED,
+        help=f"V, train speed, m/s, or with a unit: 38.9m/s, 140km/h (default: {SPEED:.2f} = "
+        f"140 km/h; at most the rail speed record, {validation.MAX_SPEED:.1f} m/s); shifts the "
+        f"roughness bands too{sweeps}",
     )  # fmt: skip
     w = p.add_argument_group("wheel")
     for f in fields(Wheel):
         if f.name not in _WHEEL_HELP:  # the modes have their own options
             continue
         w.add_argument(
-            f"--{f.name.replace('_', '-')}", type=_number, default=f.default,
+            f"--{f.name.replace('_', '-')}", type=finite_number, default=f.default,
             help=f"{_WHEEL_HELP[f.name]} (default: {f.default:g})",
         )  # fmt: skip
     _add_wheel_mode_options(w)
@@ -232,7 +309,7 @@ def add_model_options(
             )  # fmt: skip
         else:
             c.add_argument(
-                option, type=_number, default=f.default,
+                option, type=finite_number, default=f.default,
                 help=f"{_CONTACT_HELP[f.name]} (default: {f.default:g})",
             )  # fmt: skip
     t = p.add_argument_group("track")
@@ -304,14 +381,14 @@ def model_from_args(args: argparse.Namespace) -> dict:
     else:
         from ..track.fitting import fit_track_csv
 
-        track = _read_file("track", fit_track_csv, args.track, realisation=args.realisation)
+        track = read_file("track", fit_track_csv, args.track, realisation=args.realisation)
     model = {
         "track": track,
         "wheel": Wheel(
             **{name: getattr(args, name) for name in _WHEEL_HELP},
             modes=None
             if args.wheel_modes is None
-            else _read_file("wheel_modes", WheelModes.from_csv, args.wheel_modes),
+            else read_file("wheel_modes", WheelModes.from_csv, args.wheel_modes),
             rotation=args.wheel_rotation,
         ),
         "contact": Contact(**{f.name: getattr(args, f.name) for f in fields(Contact)}),
@@ -324,7 +401,7 @@ def model_from_args(args: argparse.Namespace) -> dict:
     return model
 
 
-def _named(parser: argparse.ArgumentParser, exc: InputError) -> str:
+def with_option_name(parser: argparse.ArgumentParser, exc: InputError) -> str:
     """Prefix a package error message with the command-line option it is about, if any.
 
     The package names its parameters (``exc.parameter``: ``load``, ``contact.small_mass``,
@@ -340,7 +417,7 @@ def _named(parser: argparse.ArgumentParser, exc: InputError) -> str:
     return message
 
 
-def _read_file(dest: str, reader, path, **options):
+def read_file(dest: str, reader, path, **options) -> Any:
     """``reader(path, **options)``, a file reader's ``path`` error renamed ``dest`` (the option's
     name: ``wheel_modes`` for ``--wheel-modes``), so that the message names the option typed."""
     try:
@@ -351,34 +428,39 @@ def _read_file(dest: str, reader, path, **options):
         raise validation.error(dest, exc.reason or str(exc)) from None
 
 
-def _output_directory(path) -> None:
+def check_output_directory(path) -> None:
     parent = os.path.dirname(os.path.abspath(path))
     if not os.path.isdir(parent):
         raise validation.error("out", f"the directory does not exist, got {parent!r}")
 
 
-def _read_spectrum(path):
+def read_spectrum(path) -> tuple[Any, str]:
     from ..excitation.roughness import CORRUGATED_140, RoughnessSpectrum
 
     if path is None:
         return CORRUGATED_140, "CORRUGATED_140"
-    spectrum = _read_file("spectrum", RoughnessSpectrum.from_csv, path)
+    spectrum = read_file("spectrum", RoughnessSpectrum.from_csv, path)
     name = os.path.basename(path)
     return spectrum, f"{spectrum.name} ({name})" if spectrum.name else name
 
 
 # ------------------------------------------------------------------------------------ command line
-def parse_speeds(text):
-    """Speeds in km/h from ``START:STOP:STEP`` (inclusive) or a comma list; returns m/s.
+def parse_speeds(text) -> np.ndarray:
+    """Speeds from ``START:STOP:STEP`` (inclusive) or a comma list; returns m/s.
+
+    A unit suffix says the unit (``10:200:10km/h``, ``3:50:1m/s``, ``50km/h,120km/h``).  A bare
+    list is in km/h, with a ``FutureWarning`` (once): its unit becomes m/s, the unit of every
+    other speed of the command line; write ``km/h`` to keep today's meaning.
 
     Examples
     --------
-    >>> np.round(parse_speeds("10:200:10") * 3.6, 6).tolist()[:3], len(parse_speeds("10:200:10"))
+    >>> kmh = parse_speeds("10:200:10km/h")
+    >>> np.round(kmh * 3.6, 6).tolist()[:3], len(kmh)
     ([10.0, 20.0, 30.0], 20)
-    >>> np.round(parse_speeds("50,120") * 3.6, 6).tolist()
-    [50.0, 120.0]
+    >>> np.round(parse_speeds("50,120km/h") * 3.6, 6).tolist(), parse_speeds("5,10m/s").tolist()
+    ([50.0, 120.0], [5.0, 10.0])
     """
-    text = str(text).strip()
+    text, unit = parse_speed_list("speeds", text)
     try:
         if ":" in text:
             parts = [float(p) for p in text.split(":")]
@@ -390,11 +472,20 @@ def parse_speeds(text):
                     "speeds", f"START:STOP:STEP needs STEP > 0 and STOP >= START, got {text!r}"
                 )
             count = int(math.floor((stop - start) / inc + 1e-9)) + 1
-            kmh = start + inc * np.arange(count)
+            values = start + inc * np.arange(count)
         else:
-            kmh = np.array([float(p) for p in text.split(",")])
+            values = np.array([float(p) for p in text.split(",")])
     except ValueError:
         raise validation.error(
-            "speeds", f"expected START:STOP:STEP or a comma list in km/h, got {text!r}"
+            "speeds",
+            f"expected START:STOP:STEP or a comma list, with a unit (m/s or km/h), got {text!r}",
         ) from None
-    return _speeds(kmh / 3.6)
+    speeds = check_speeds(to_m_s(values, unit, "km/h"))
+    if unit is None:  # after the checks: a bad list is named first
+        validation.deprecated(
+            "cli.impact.speeds",
+            "--speeds: a bare number is read as km/h today and will be read as m/s (the unit of "
+            "every other speed option); write the unit, e.g. --speeds 10:200:10km/h",
+            FutureWarning,
+        )
+    return speeds

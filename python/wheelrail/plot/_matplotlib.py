@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import io
 import os
+from typing import Any
 
 __all__ = ["pyplot", "require_matplotlib"]
 
@@ -18,7 +19,7 @@ _TICKS = (63, 125, 250, 500, 1000, 2000, 4000)
 _DPI = 100
 
 
-def require_matplotlib():
+def require_matplotlib() -> Any:
     """Import matplotlib's Figure, or raise ImportError saying how to install it.
 
     Examples
@@ -36,12 +37,12 @@ def require_matplotlib():
     return Figure
 
 
-def _figure(**kwargs):
+def figure(**kwargs) -> Any:
     Figure = require_matplotlib()
     return Figure(layout="constrained", **kwargs)
 
 
-def _save(fig, out_dir: str, name: str) -> str:
+def save(fig, out_dir: str, name: str) -> str:
     """Save as a 256-colour PNG (line plots lose nothing visible; files ~3x smaller)."""
     from PIL import Image  # a dependency of matplotlib
 
@@ -54,7 +55,7 @@ def _save(fig, out_dir: str, name: str) -> str:
     return path
 
 
-def _band_axis(ax) -> None:
+def band_axis(ax) -> None:
     ax.set_xscale("log")
     ax.set_xticks(_TICKS)
     ax.set_xticklabels([f"{t:g}" if t < 1000 else f"{t / 1000:g}k" for t in _TICKS])

@@ -3,15 +3,16 @@
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import numpy as np
 
-from ..excitation.contact_filters import CNOSSOS_AXLE_LOADS, _cnossos_table, contact_filter
+from ..excitation.contact_filters import CNOSSOS_AXLE_LOADS, cnossos_rows, contact_filter
 
 __all__ = ["plot_filters"]
 
 
-def plot_filters(ax=None):
+def plot_filters(ax=None) -> Any:
     """The CNOSSOS-EU columns for the 920 mm wheel against the Hertz filter at the same wheel
     loads (axle load / 2).  Returns the figure (needs matplotlib).
 
@@ -28,7 +29,7 @@ def plot_filters(ax=None):
         fig, ax = plt.subplots(figsize=(7, 4.2), constrained_layout=True)
     else:
         fig = ax.figure
-    wl, cols = _cnossos_table()
+    wl, cols = cnossos_rows()
     fine = np.logspace(math.log10(0.8e-3), math.log10(0.5), 300)
     for i, axle in enumerate(CNOSSOS_AXLE_LOADS):
         colour = f"C{i}"

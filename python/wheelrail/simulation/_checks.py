@@ -7,9 +7,10 @@ from __future__ import annotations
 
 from typing import Any
 
+from .._core import InputError  # noqa: F401  (the doctests' name)
 from .._validation import (
-    _fail,
     boolean,
+    error,
     instance,
     load,
     offset,
@@ -20,20 +21,29 @@ from .._validation import (
 )
 from ..contact import CREEP_LAWS, Contact
 from ..track.discrete import DiscreteTrack
-from ..wheel.parameters import Wheel
+from ..wheel.parameters import DEFAULT_RADIUS, Wheel
 
-__all__ = ["contact", "model", "track", "wheel"]
+__all__ = [
+    "DISCRETE_TAKERS",
+    "contact",
+    "model",
+    "radius",
+    "refuse_discrete",
+    "track",
+    "wheel",
+]
 
 
-def wheel(value: Any):
+def wheel(value: Any) -> Wheel:
     """A :class:`~wheelrail.Wheel` (None: the paper's) with positive masses (``src/model.rs``)."""
     w = Wheel() if value is None else instance("wheel", value, Wheel)
     positive("wheel.vertical_mass", w.vertical_mass)
     positive("wheel.lateral_mass", w.lateral_mass)
+    positive("wheel.radius", w.radius)
     return w
 
 
-def contact(value: Any):
+def contact(value: Any) -> Contact:
     """A :class:`~wheelrail.Contact` (None: the paper's) checked as ``Contact::validate``
     (``src/contact.rs``): every constant positive and nu in (-1, 0.5), whatever the creep law."""
     c = Contact() if value is None else instance("contact", value, Contact)
@@ -49,22 +59,83 @@ def contact(value: Any):
     return c
 
 
-def track(value: Any, default, cls: type):
-    """A ``cls`` (:class:`~wheelrail.TrackModel`; None: ``default()``): its poles were checked
-    when it was built."""
-    if isinstance(value, DiscreteTrack):
-        raise _fail(
-            "track",
-            "a DiscreteTrack (the rail on discrete sleepers) is taken by wheelrail.simulate(), "
-            "wheelrail.ensemble() and wheelrail.sweep() (the contact moving over it) and "
-            "wheelrail.analysis.linear.transfer_functions() (at a fixed position) only; the other "
-            "entry points (reproduce, impact studies, stable_time_step, state_space) need a "
-            "wheelrail.TrackModel, got DiscreteTrack",
+def radius(w: Wheel, c: Contact) -> Contact:
+    """The contact with the wheel's radius: :attr:`Wheel.radius` is the one spelling, and
+    :attr:`Contact.wheel_radius` still works; set away from the paper's 0.46 m in both, they must
+    agree (an InputError naming ``wheel.radius``).
+
+    Examples
+    --------
+    >>> radius(Wheel(radius=0.5), Contact()).wheel_radius
+    0.5
+    >>> radius(Wheel(), Contact(wheel_radius=0.4)).wheel_radius
+    0.4
+    """
+    if w.radius == DEFAULT_RADIUS or w.radius == c.wheel_radius:
+        return c
+    if c.wheel_radius != DEFAULT_RADIUS:
+        raise error(
+            "wheel.radius",
+            f"disagrees with contact.wheel_radius = {c.wheel_radius} m (the same radius, "
+            f"Wheel.radius its one spelling): give one, got {w.radius} m",
         )
+    return c.replace(wheel_radius=float(w.radius))
+
+
+#: The entry points that take a :class:`~wheelrail.DiscreteTrack` (the rail on discrete
+#: sleepers): the contact moving over it, or (the linear model) held at a position.
+DISCRETE_TAKERS = (
+    "wheelrail.simulate()",
+    "wheelrail.ensemble()",
+    "wheelrail.sweep()",
+    "wheelrail.impact_study()",
+    "wheelrail.stable_time_step()",
+    "wheelrail.analysis.linear.transfer_functions() (at a fixed position)",
+)
+
+
+def refuse_discrete(value: Any, where: str, instead: str) -> None:
+    """The one refusal of a :class:`~wheelrail.DiscreteTrack` where only a
+    :class:`~wheelrail.TrackModel` will do: an InputError naming ``track`` that says what
+    needs the TrackModel (``where``), which entry points take a DiscreteTrack, and what to use
+    instead (``instead``).
+
+    Examples
+    --------
+    >>> from wheelrail.track.discrete import DiscreteTrack
+    >>> try:
+    ...     refuse_discrete(DiscreteTrack(n_bays=5, end_bays=1), "f()", "use g()")
+    ... except InputError as exc:
+    ...     print(exc.reason[:60])
+    f() needs a wheelrail.TrackModel (rational transfer function
+    """
+    if isinstance(value, DiscreteTrack):
+        raise error(
+            "track",
+            f"{where} needs a wheelrail.TrackModel (rational transfer functions of the rail at "
+            f"the contact); a DiscreteTrack (the rail on discrete sleepers) is taken by "
+            f"{', '.join(DISCRETE_TAKERS)}; {instead}, got DiscreteTrack",
+        )
+
+
+def track(
+    value: Any,
+    default,
+    cls: type,
+    *,
+    where: str = "this entry point",
+    instead: str = "pass a wheelrail.TrackModel (e.g. fit_track to the discrete track's "
+    "receptance)",
+) -> Any:
+    """A ``cls`` (:class:`~wheelrail.TrackModel`; None: ``default()``): its poles were checked
+    when it was built.  A DiscreteTrack is refused by :func:`refuse_discrete`."""
+    refuse_discrete(value, where, instead)
     return default() if value is None else instance("track", value, cls)
 
 
-def model(load_, offset_, speed_, lateral, track_, wheel_, contact_, *, default_track, track_type):
+def model(
+    load_, offset_, speed_, lateral, track_, wheel_, contact_, *, default_track, track_type
+) -> tuple[float, float, float, bool, Any, Wheel, Contact]:
     """Check a model's parameters with the kernel's rules plus the units checks.
 
     Returns ``(load, offset, speed, lateral, track, wheel, contact)`` with the scalars as floats
@@ -82,7 +153,7 @@ def model(load_, offset_, speed_, lateral, track_, wheel_, contact_, *, default_
     >>> offset, wheel.vertical_mass, track.realisation
     (0.03, 595.0, 'modal')
     """
-    return (
+    checked = (
         load(load_),
         offset(offset_),
         speed(speed_),
@@ -91,3 +162,4 @@ def model(load_, offset_, speed_, lateral, track_, wheel_, contact_, *, default_
         wheel(wheel_),
         contact(contact_),
     )
+    return (*checked[:6], radius(checked[5], checked[6]))

@@ -11,14 +11,17 @@ import numpy as np
 from .. import _core
 from .. import _validation as validation
 from ..paper import SETTLE, SPEED
-from ._kernel import (
-    _discrete_track,
-    _every,
-    _kernel_args,
-    _outputs,
-    _result,
-    _simulate_discrete,
-    _stability_limit,
+from ..track.discrete import DiscreteTrack
+from ._kernel import (  # _kernel_args: its earlier home, still imported from here
+    _kernel_args,  # noqa: F401
+    checked_every,
+    checked_outputs,
+    discrete_track,
+    kernel_args,
+    rail_modes_limit,
+    simulate_discrete,
+    simulation_result,
+    stability_limit,
 )
 from .result import SimulationResult, settle_index
 
@@ -154,11 +157,32 @@ def simulate(
     True
     """
     # The model first: a units slip in the offset or the speed is named before dt is judged.
-    discrete, moving = _discrete_track(track, position, moving)
+    discrete, moving = discrete_track(track, position, moving)
     # On a discrete track the lateral, cross and torsional blocks are Table 2's.
-    args, (track, wheel, contact) = _kernel_args(
+    args, (track, wheel, contact) = kernel_args(
         load, offset, speed, lateral, None if discrete is not None else track, wheel, contact
     )
+    r = _roughness(roughness)
+    dt = validation.real("dt", dt)
+    names = checked_outputs(outputs)
+    every = checked_every(every)
+    settle = validation.non_negative("settle", settle)
+    # The RK4 stability limit of the linearised model (an eigenvalue problem, ~0.5 ms) depends only
+    # on the model, so it is cached; a dt beyond it goes to the kernel's own check, which raises
+    # the error with the limit and the limiting mode.
+    limit = stability_limit(
+        track, wheel, contact, args["load"], args["offset"], args["speed"], args["lateral"]
+    )
+    if discrete is not None:
+        return simulate_discrete(
+            r, dt, args, discrete, wheel, contact, limit, names, every, settle, position, moving
+        )
+    return _simulate_continuous(r, dt, args, track, wheel, contact, limit, names, every, settle)
+
+
+def _roughness(roughness) -> np.ndarray:
+    """The roughness as the kernel takes it: a 1-D real array, float64, contiguous and aligned
+    (an unpickled array can be unaligned, which the kernel refuses); else an InputError."""
     r = np.asarray(roughness)
     if r.ndim != 1:
         raise validation.error("roughness", f"expected a 1-D array, got shape {r.shape}")
@@ -166,22 +190,14 @@ def simulate(
         np.issubdtype(r.dtype, np.floating) or np.issubdtype(r.dtype, np.integer)
     ):
         raise validation.error("roughness", f"expected real numbers, got dtype {r.dtype}")
-    # Contiguous and aligned (an unpickled array can be unaligned, which the kernel refuses).
-    r = np.require(r, dtype=np.float64, requirements=["C", "A"])
-    dt = validation.real("dt", dt)
-    names = _outputs(outputs)
-    every = _every(every)
-    settle = validation.non_negative("settle", settle)
-    # The RK4 stability limit of the linearised model (an eigenvalue problem, ~0.5 ms) depends only
-    # on the model, so it is cached; a dt beyond it goes to the kernel's own check, which raises
-    # the error with the limit and the limiting mode.
-    limit = _stability_limit(
-        track, wheel, contact, args["load"], args["offset"], args["speed"], args["lateral"]
-    )
-    if discrete is not None:
-        return _simulate_discrete(
-            r, dt, args, discrete, wheel, contact, limit, names, every, settle, position, moving
-        )
+    return np.require(r, dtype=np.float64, requirements=["C", "A"])
+
+
+def _simulate_continuous(
+    r, dt, args, track, wheel, contact, limit, names, every, settle
+) -> SimulationResult:
+    """:func:`simulate` on the continuous track (a :class:`~wheelrail.TrackModel`): the kernel
+    checks ``dt`` itself only when it is beyond the cached ``limit``."""
     out = _core.simulate(
         r,
         dt,
@@ -192,12 +208,13 @@ def simulate(
         settle=settle_index(settle, dt) if dt > 0.0 else 0,
     )
     time = np.arange(0, r.size, every, dtype=np.float64) * dt
-    return _result(out, time, r, dt, every, settle, args, track, wheel, contact)
+    return simulation_result(out, time, r, dt, every, settle, args, track, wheel, contact)
 
 
 def stable_time_step(
     *, load=100e3, offset=0.010, speed=SPEED, lateral=True, track=None, wheel=None, contact=None
 ) -> float:
+    # track: TrackModel or DiscreteTrack (the moving contact's limit), as simulate()
     """The largest RK4 step (s) stable for the model linearised at static equilibrium.
 
     Every eigenvalue lambda of the Jacobian at static equilibrium must satisfy
@@ -213,10 +230,20 @@ def stable_time_step(
     8.6
     >>> wheelrail.stable_time_step(contact=wheelrail.Contact(small_mass=2.0)) > 8.6e-6
     True
+
+    On a :class:`~wheelrail.DiscreteTrack` the limit is the smaller of the contact's (on the
+    continuous track, whose lateral blocks the discrete track keeps) and that of every rail mode
+    the moving contact steps (:func:`wheelrail.simulation._kernel.rail_modes_limit`): the
+    moving-contact kernel's own check, so :func:`simulate` there accepts any step up to it.
     """
-    args, (track, wheel, contact) = _kernel_args(
-        load, offset, speed, lateral, track, wheel, contact
+    discrete = track if isinstance(track, DiscreteTrack) else None
+    # On a discrete track the lateral, cross and torsional blocks are Table 2's (as simulate()).
+    args, (model, wheel, contact) = kernel_args(
+        load, offset, speed, lateral, None if discrete is not None else track, wheel, contact
     )
-    return _stability_limit(
-        track, wheel, contact, args["load"], args["offset"], args["speed"], args["lateral"]
+    limit = stability_limit(
+        model, wheel, contact, args["load"], args["offset"], args["speed"], args["lateral"]
     )
+    if discrete is not None:
+        limit = min(limit, rail_modes_limit(discrete))
+    return limit

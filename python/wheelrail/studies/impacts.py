@@ -12,6 +12,7 @@ from __future__ import annotations
 
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -19,6 +20,9 @@ from .. import _validation as validation
 from .._core import SimulationError
 from .._parallel import available_cores
 from ..excitation.defects import DEFAULT_WHEEL_RADIUS, Profile
+
+if TYPE_CHECKING:
+    from ..simulation.result import SimulationResult
 
 __all__ = ["impact_study", "ImpactStudy"]
 
@@ -58,7 +62,7 @@ _COLUMNS = (
 )
 
 
-def _speeds(value):
+def check_speeds(value) -> np.ndarray:
     try:
         v = np.array(value, dtype=np.float64).ravel()
     except (TypeError, ValueError):
@@ -115,6 +119,9 @@ class ImpactStudy:
         W (N), delta (m), the step (s), and the smooth running before and after the defect (s).
     simulate_options : dict
         The other keyword arguments given to :func:`wheelrail.simulate` (track, wheel, ...).
+    position : float or None
+        On a :class:`~wheelrail.DiscreteTrack`: where the defect lands, a fraction of a bay from
+        its sleeper (None on a continuous track).
     """
 
     speeds: np.ndarray
@@ -136,27 +143,28 @@ class ImpactStudy:
     lead: float
     tail: float
     simulate_options: dict
+    position: float | None = None
 
     @property
-    def contact_loss_speed(self):
+    def contact_loss_speed(self) -> float | None:
         """The lowest studied speed at which the wheel leaves the rail, m/s (None if none)."""
         lost = np.flatnonzero(self.time_out_of_contact > 0.0)
         return None if lost.size == 0 else float(self.speeds[lost[0]])
 
-    def columns(self):
+    def columns(self) -> dict[str, np.ndarray]:
         """The table as ``{column name: array}`` (the CSV's columns, SI units)."""
         out = {}
         for name, attr in _COLUMNS:
             out[name] = self.speeds * 3.6 if attr is None else getattr(self, attr)
         return out
 
-    def to_pandas(self):
+    def to_pandas(self) -> Any:
         """The table as a :class:`pandas.DataFrame` (needs pandas)."""
         import pandas as pd
 
         return pd.DataFrame(self.columns())
 
-    def to_csv(self, path):
+    def to_csv(self, path) -> None:
         """Write the table as CSV: a comment header with the case, then one row per speed."""
         cols = self.columns()
         lines = [
@@ -176,7 +184,7 @@ class ImpactStudy:
         with open(path, "w", encoding="utf-8", newline="\n") as handle:
             handle.write("\n".join(lines) + "\n")
 
-    def summary(self):
+    def summary(self) -> str:
         """A short text table (kN, mm, km/h)."""
         head = (
             f"{self.defect.name or 'defect'}: W = {self.load / 1e3:g} kN, "
@@ -201,15 +209,16 @@ class ImpactStudy:
         )
         return "\n".join(lines)
 
-    def run(self, speed):
-        """Re-run one speed and return its full :class:`wheelrail.SimulationResult`.
+    def simulate(self, speed) -> SimulationResult:
+        """Re-run one speed and return its full :class:`wheelrail.SimulationResult` (as
+        :meth:`wheelrail.EnsembleResult.simulate` re-runs one realisation).
 
         A studied speed is re-run with the step it used; another speed with the step rule of
         :func:`impact_study`.
         """
         from ..simulation.run import simulate
 
-        speed = float(_speeds([speed])[0])
+        speed = float(check_speeds([speed])[0])
         match = np.flatnonzero(np.isclose(self.speeds, speed, rtol=1e-12, atol=0.0))
         if match.size:
             dt = float(self.time_steps[match[0]])
@@ -217,11 +226,31 @@ class ImpactStudy:
             dt = _step_rule(self.dt, speed, self.load, self.offset, self.simulate_options)
         r = _series(self.input, speed, dt, self.lead, self.tail)
         return simulate(
-            r, dt, load=self.load, offset=self.offset, speed=speed, **self.simulate_options
+            r,
+            dt,
+            load=self.load,
+            offset=self.offset,
+            speed=speed,
+            **_placed(self.simulate_options, self.position, speed, self.lead),
         )
 
+    def run(self, speed) -> SimulationResult:
+        """Deprecated spelling of :meth:`simulate` (a ``DeprecationWarning``, once)."""
+        validation.deprecated(
+            "ImpactStudy.run", "ImpactStudy.run() is deprecated, use ImpactStudy.simulate()"
+        )
+        return self.simulate(speed)
+
+    def to_npz(self, path) -> None:
+        """Save the table (:meth:`columns`) and the case's scalars to a ``.npz`` file."""
+        data: dict[str, Any] = {name: np.asarray(v) for name, v in self.columns().items()}
+        for k in ("load", "offset", "dt", "lead", "tail", "static_rail_vertical"):
+            data[k] = np.asarray(getattr(self, k))
+        data["static_rail_lateral"] = np.asarray(self.static_rail_lateral)
+        np.savez(path, **data)
+
     # --------------------------------------------------------------------------------- plots
-    def plot_peaks(self, ax=None):
+    def plot_peaks(self, ax=None) -> Any:
         """Peak and minimum f_v and peak |f_l| against speed, the static load and the
         contact-loss speed marked.  Returns the figure (needs matplotlib)."""
         import matplotlib.pyplot as plt
@@ -259,19 +288,23 @@ class ImpactStudy:
         ax.legend(fontsize=8)
         return fig
 
-    def plot_histories(self, speeds, *, window=None):
+    def plot_histories(self, speeds, *, span=None, window=None) -> Any:
         """f_v and f_l against time around the impact at a few speeds (m/s).  Returns the
-        figure (needs matplotlib).  ``window``: (before, after) the defect's arrival, s."""
+        figure (needs matplotlib).  ``span``: (before, after) the defect's arrival, s (default
+        (0.002, 0.025)); ``window`` is its deprecated spelling (in the package a window is a
+        spectral one, :func:`wheelrail.third_octave`)."""
         import matplotlib.pyplot as plt
 
-        speeds = _speeds(speeds)
-        before, after = (0.002, 0.025) if window is None else window
+        speeds = check_speeds(speeds)
+        span = validation.alias("span", span, "window", window, where="ImpactStudy.plot_histories")
+        before, after = (0.002, 0.025) if span is None else span
         fig, axes = plt.subplots(2, 1, figsize=(7, 5.5), sharex=True, constrained_layout=True)
         for v in speeds:
-            res = self.run(v)
+            res = self.simulate(v)
             t = res.time - self.lead
             keep = (t >= -before) & (t <= after)
             label = f"{v * 3.6:g} km/h"
+            assert res.vertical_force is not None and res.lateral_force is not None  # all kept
             axes[0].plot(t[keep] * 1e3, res.vertical_force[keep] / 1e3, lw=1, label=label)
             axes[1].plot(t[keep] * 1e3, res.lateral_force[keep] / 1e3, lw=1, label=label)
         axes[0].axhline(self.load / 1e3, color="k", ls="--", lw=0.8)
@@ -299,11 +332,142 @@ def _step_rule(dt, speed, load, offset, options):
     return min(dt, STEP_FRACTION * limit)
 
 
+def _landing(position, track):
+    """``position`` checked: on a DiscreteTrack where the defect lands (default 0, above a
+    sleeper); elsewhere it must be None."""
+    from ..track.discrete import DiscreteTrack
+
+    if not isinstance(track, DiscreteTrack):
+        if position is not None:
+            raise validation.error(
+                "position",
+                "applies to a DiscreteTrack only (the continuous track is the same everywhere), "
+                f"got {position!r}",
+            )
+        return None
+    x = 0.0 if position is None else validation.real("position", position)
+    if not 0.0 <= x <= 1.0:
+        raise validation.error("position", f"must be a fraction of the bay in [0, 1], got {x!r}")
+    return x
+
+
+def _placed(options, position, speed, lead):
+    """The simulate() options at ``speed``: on a discrete track, the contact's start
+    ``position=`` (a fraction of the central bay) such that the defect, arriving at t = ``lead``,
+    lands at fraction ``position`` of the first bay it can reach from there (its sleeper
+    positions, ``speed * lead`` downstream of the start)."""
+    if position is None:
+        return options
+    track = options["track"]
+    sleepers = np.asarray(track.sleeper_positions, dtype=np.float64)
+    b = track.central_bay
+    travel = speed * lead
+    for k in range(b, sleepers.size - 1):
+        start = sleepers[k] + position * (sleepers[k + 1] - sleepers[k]) - travel
+        if sleepers[b] <= start <= sleepers[b + 1]:
+            fraction = (start - sleepers[b]) / (sleepers[b + 1] - sleepers[b])
+            return {**options, "position": float(min(max(fraction, 0.0), 1.0))}
+    raise validation.error(
+        "track",
+        f"too short for the lead: the contact runs {travel:.3g} m ({lead:.6g} s at {speed:.6g} "
+        f"m/s) before the defect, beyond the track's last bay (n_bays = {track.n_bays})",
+    )
+
+
+def _wheel_radius(wheel_radius, wheel):
+    """``wheel_radius``, or the radius set on ``wheel=`` (:attr:`wheelrail.Wheel.radius`, away
+    from the paper's 0.46 m); both set must agree (an InputError naming ``wheel_radius``)."""
+    from ..wheel.parameters import DEFAULT_RADIUS, Wheel
+
+    if not isinstance(wheel, Wheel) or wheel.radius == DEFAULT_RADIUS:
+        return wheel_radius
+    if wheel_radius is None:
+        return wheel.radius
+    if validation.real("wheel_radius", wheel_radius) != wheel.radius:
+        raise validation.error(
+            "wheel_radius",
+            f"disagrees with wheel.radius = {wheel.radius} m (the same radius): give one, got "
+            f"{wheel_radius!r} m",
+        )
+    return wheel_radius
+
+
 def _series(profile, speed, dt, lead, tail):
     first, last = _changes(profile)
     start = lead - first / speed  # the first change arrives at t = lead
     duration = lead + (last - first) / speed + tail
     return profile.series(dt, duration, speed=speed, start=start, repeat=False)
+
+
+def _checked_arguments(
+    defect, speeds, dt, lead, tail, workers, trajectory, wheel_radius, simulate_options
+) -> tuple[np.ndarray, int | None, bool, float]:
+    """:func:`impact_study`'s own arguments checked (the model's are simulate()'s): the
+    speeds, the worker count, the trajectory switch and the rolling radius."""
+    if not isinstance(defect, Profile):
+        raise validation.error(
+            "defect",
+            f"expected a wheelrail.Profile, got {type(defect).__name__}",
+        )
+    v = check_speeds(speeds)
+    for name, value in (("dt", dt), ("lead", lead), ("tail", tail)):
+        validation.positive(name, value)  # s
+    if workers is not None:
+        workers = validation.integer("workers", workers, minimum=1)
+    trajectory = validation.boolean("trajectory", trajectory)
+    unknown = sorted(set(simulate_options) - _MODEL_OPTIONS)
+    if unknown:
+        raise validation.error(
+            unknown[0],
+            f"not a model option of impact_study (expected some of {sorted(_MODEL_OPTIONS)}), "
+            f"got {unknown[0]}={simulate_options[unknown[0]]!r}",
+        )
+    own = None if defect.period is None else defect.period / (2.0 * np.pi)
+    wheel_radius = _wheel_radius(wheel_radius, simulate_options.get("wheel"))
+    if wheel_radius is None:
+        wheel_radius = DEFAULT_WHEEL_RADIUS if own is None else own
+    wheel_radius = validation.positive("wheel_radius", wheel_radius)
+    if own is not None and abs(wheel_radius - own) > 1e-9 * own:
+        raise validation.error(
+            "wheel_radius",
+            f"the wheel defect repeats every {defect.period:.6g} m (R = {own:.6g} m); a different "
+            f"rolling radius contradicts it, got {wheel_radius!r} m",
+        )
+    return v, workers, trajectory, wheel_radius
+
+
+def _impact_row(drive, speed, dt, load, offset, lead, tail, landing, options) -> tuple:
+    """One speed of :func:`impact_study`: its run (the step halved up to :data:`RETRIES` times
+    if the kernel's stability check stops it) tabulated as the study's row."""
+    from ..simulation.run import simulate
+
+    h = _step_rule(dt, speed, load, offset, options)
+    placed = _placed(options, landing, speed, lead)
+    for attempt in range(RETRIES + 1):
+        r = _series(drive, speed, h, lead, tail)
+        try:
+            res = simulate(r, h, load=load, offset=offset, speed=speed, **placed)
+            break
+        except SimulationError as exc:
+            if attempt == RETRIES:
+                raise SimulationError(
+                    f"speed {speed!r} m/s ({speed * 3.6:g} km/h), dt = {h:g} s: {exc}"
+                ) from exc
+            h *= 0.5
+    f_v, f_l, x_r, y_r = res.vertical_force, res.lateral_force, res.rail_vertical, res.rail_lateral
+    assert f_v is not None and f_l is not None and x_r is not None and y_r is not None  # all kept
+    c = res.in_contact
+    assert c is not None  # always kept
+    return (
+        float(f_v.max()),
+        float(f_v.min()),
+        float(np.count_nonzero(~c) * h),  # at the step this speed ran with
+        int(np.count_nonzero(~c[:-1] & c[1:])),
+        float(np.abs(f_l).max()),
+        float(x_r.max()),
+        float(np.abs(y_r).max()),
+        h,
+    )
 
 
 def impact_study(
@@ -318,8 +482,9 @@ def impact_study(
     lead=DEFAULT_LEAD,
     tail=DEFAULT_TAIL,
     workers=None,
+    position=None,
     **simulate_options,
-):
+) -> ImpactStudy:
     """Run one defect at many speeds and tabulate the impact (one row per speed).
 
     At each speed V the contact is driven by the defect's wheel-centre trajectory (or, with
@@ -340,8 +505,9 @@ def impact_study(
     wheel_radius : float, optional
         R, m, of the rolling circle for the trajectory.  Default: a wheel defect's own radius,
         ``defect.period / (2 pi)`` (a flat made with ``wheel_radius=0.3`` rolls on R = 0.3 m);
-        for a rail defect the paper's 0.46 m.  A value that contradicts a wheel defect's period
-        is refused.
+        else the radius of ``wheel=`` (:attr:`wheelrail.Wheel.radius`, where set; both given
+        must agree); for a rail defect the paper's 0.46 m.  A value that contradicts a wheel
+        defect's period is refused.
     trajectory : bool
         True (default): drive the contact with ``defect.trajectory(wheel_radius)``.
     dt : float
@@ -353,6 +519,12 @@ def impact_study(
         Smooth running before and after the defect, s (defaults 5 ms and 30 ms).
     workers : int, optional
         Threads (default: the number of CPUs, at most the number of speeds).
+    position : float, optional
+        On ``track=DiscreteTrack(...)``: where the defect lands, a fraction of a bay from its
+        sleeper (default 0: above a sleeper; 0.5 mid-span).  The contact moves over the
+        sleepers; each speed starts it ``V lead`` before that point (in the central bay), so the
+        defect reaches the contact there at t = ``lead``.  On a continuous track it must be
+        None.
     **simulate_options
         Passed to :func:`wheelrail.simulate` (``lateral``, ``track``, ``wheel``, ``contact``).
 
@@ -380,66 +552,25 @@ def impact_study(
     """
     from ..simulation.run import simulate
 
-    if not isinstance(defect, Profile):
-        raise validation.error(
-            "defect",
-            f"expected a wheelrail.Profile, got {type(defect).__name__}",
-        )
-    v = _speeds(speeds)
-    for name, value in (("dt", dt), ("lead", lead), ("tail", tail)):
-        validation.positive(name, value)  # s
-    if workers is not None:
-        workers = validation.integer("workers", workers, minimum=1)
-    trajectory = validation.boolean("trajectory", trajectory)
-    unknown = sorted(set(simulate_options) - _MODEL_OPTIONS)
-    if unknown:
-        raise validation.error(
-            unknown[0],
-            f"not a model option of impact_study (expected some of {sorted(_MODEL_OPTIONS)}), "
-            f"got {unknown[0]}={simulate_options[unknown[0]]!r}",
-        )
-    own = None if defect.period is None else defect.period / (2.0 * np.pi)
-    if wheel_radius is None:
-        wheel_radius = DEFAULT_WHEEL_RADIUS if own is None else own
-    wheel_radius = validation.positive("wheel_radius", wheel_radius)
-    if own is not None and abs(wheel_radius - own) > 1e-9 * own:
-        raise validation.error(
-            "wheel_radius",
-            f"the wheel defect repeats every {defect.period:.6g} m (R = {own:.6g} m); a different "
-            f"rolling radius contradicts it, got {wheel_radius!r} m",
-        )
+    v, workers, trajectory, wheel_radius = _checked_arguments(
+        defect, speeds, dt, lead, tail, workers, trajectory, wheel_radius, simulate_options
+    )
     drive = defect.trajectory(wheel_radius) if trajectory else defect
     _changes(drive)
     # the argument checks and the static state once, on smooth rail (fails fast on bad options)
     step0 = _step_rule(dt, float(v[0]), load, offset, simulate_options)
+    landing = _landing(position, simulate_options.get("track"))
     still = simulate(
-        np.zeros(3), step0, load=load, offset=offset, speed=float(v[0]), **simulate_options
+        np.zeros(3),
+        step0,
+        load=load,
+        offset=offset,
+        speed=float(v[0]),
+        **_placed(simulate_options, landing, float(v[0]), lead),
     )
 
     def one(speed):
-        h = _step_rule(dt, speed, load, offset, simulate_options)
-        for attempt in range(RETRIES + 1):
-            r = _series(drive, speed, h, lead, tail)
-            try:
-                res = simulate(r, h, load=load, offset=offset, speed=speed, **simulate_options)
-                break
-            except SimulationError as exc:
-                if attempt == RETRIES:
-                    raise SimulationError(
-                        f"speed {speed!r} m/s ({speed * 3.6:g} km/h), dt = {h:g} s: {exc}"
-                    ) from exc
-                h *= 0.5
-        c = res.in_contact
-        return (
-            float(res.vertical_force.max()),
-            float(res.vertical_force.min()),
-            float(np.count_nonzero(~c) * h),  # at the step this speed ran with
-            int(np.count_nonzero(~c[:-1] & c[1:])),
-            float(np.abs(res.lateral_force).max()),
-            float(res.rail_vertical.max()),
-            float(np.abs(res.rail_lateral).max()),
-            h,
-        )
+        return _impact_row(drive, speed, dt, load, offset, lead, tail, landing, simulate_options)
 
     n_workers = workers or min(available_cores(), v.size)
     if n_workers == 1:
@@ -448,6 +579,7 @@ def impact_study(
         with ThreadPoolExecutor(max_workers=n_workers) as pool:
             rows = list(pool.map(one, v.tolist()))
     table = np.array([r for r in rows], dtype=float)
+    assert still.rail_vertical is not None and still.rail_lateral is not None  # all outputs kept
     return ImpactStudy(
         speeds=v,
         peak_vertical_force=table[:, 0],
@@ -468,4 +600,5 @@ def impact_study(
         lead=float(lead),
         tail=float(tail),
         simulate_options=dict(simulate_options),
+        position=landing,
     )

@@ -69,15 +69,16 @@ import numpy as np
 import scipy.sparse as sp
 from scipy.sparse.linalg import eigsh
 
+from .. import _validation as validation
 from ._mesh import (
-    _MAX_TRIANGLES,
-    _STEEL,
-    _check_outline,
-    _fail,
-    _insert_contact,
-    _mesh,
-    _real,
-    _signed_area,
+    MAX_TRIANGLES,
+    STEEL,
+    check_outline,
+    fail,
+    insert_contact,
+    real,
+    signed_area,
+    triangulate,
 )
 from .modes import WheelModes
 
@@ -243,15 +244,15 @@ def _harmonics(harmonics: Any) -> list[int]:
     try:
         values = list(harmonics)
     except TypeError as exc:
-        raise _fail("harmonics", f"expected a sequence of integers, got {harmonics!r}") from exc
+        raise fail("harmonics", f"expected a sequence of integers, got {harmonics!r}") from exc
     if not values:
-        raise _fail("harmonics", "must not be empty")
+        raise fail("harmonics", "must not be empty")
     out = []
     for v in values:
         if isinstance(v, bool) or not isinstance(v, numbers.Integral) or v < 0:
-            raise _fail("harmonics", f"each must be a non-negative integer, got {v!r}")
+            raise fail("harmonics", f"each must be a non-negative integer, got {v!r}")
         if int(v) in out:
-            raise _fail("harmonics", f"each may appear once, got {v} twice")
+            raise fail("harmonics", f"each may appear once, got {v} twice")
         out.append(int(v))
     return out
 
@@ -262,16 +263,16 @@ def _damping(damping: Any, harmonics: list[int]) -> dict[int, float]:
         values = (float(damping),) * 3
     else:
         try:
-            values = tuple(float(_real("damping", d)) for d in damping)
+            values = tuple(float(real("damping", d)) for d in damping)
         except TypeError as exc:
-            raise _fail(
+            raise fail(
                 "damping", f"expected a ratio or (zeta_0, zeta_1, zeta_2+), got {damping!r}"
             ) from exc
         if len(values) != 3:
-            raise _fail("damping", f"expected 3 ratios (n = 0, n = 1, n >= 2), got {len(values)}")
+            raise fail("damping", f"expected 3 ratios (n = 0, n = 1, n >= 2), got {len(values)}")
     for d in values:
         if not (math.isfinite(d) and 0.0 <= d < 1.0):
-            raise _fail("damping", f"each ratio must be in [0, 1), got {d}")
+            raise fail("damping", f"each ratio must be in [0, 1), got {d}")
     return {n: values[min(n, 2)] for n in harmonics}
 
 
@@ -303,19 +304,178 @@ def _sign_changes(values: np.ndarray) -> int:
     return int(np.count_nonzero(s[1:] != s[:-1]))
 
 
+#: The material's parameters: (name, the deprecated short spelling, the unit, steel's value).
+_MATERIAL = (
+    ("youngs_modulus", "E", "Pa", STEEL[0]),
+    ("poisson_ratio", "nu", "", STEEL[1]),
+    ("density", "rho", "kg/m^3", STEEL[2]),
+)
+
+
+def _material(youngs_modulus, poisson_ratio, density, E, nu, rho) -> tuple[float, float, float]:
+    """The checked (E, nu, rho) from the descriptive names or their deprecated short spellings
+    ``E``, ``nu``, ``rho`` (a :class:`DeprecationWarning`, once; both spellings given is an error
+    naming the short one).  An error names the spelling given."""
+    out = []
+    for (name, old, _, steel), value, old_value in zip(
+        _MATERIAL, (youngs_modulus, poisson_ratio, density), (E, nu, rho)
+    ):
+        given = None if isinstance(value, float) and value == steel else value
+        value = validation.alias(name, given, old, old_value, where="wheel.fe", default=steel)
+        out.append(real(old if old_value is not None else name, value))
+    e, n, r = out
+    e_name, n_name, r_name = (
+        old if old_value is not None else name
+        for (name, old, _, _), old_value in zip(_MATERIAL, (E, nu, rho))
+    )
+    if e <= 0.0:
+        raise fail(e_name, f"must be positive, got {e} Pa")
+    if not -1.0 < n < 0.5:
+        raise fail(n_name, f"must be in (-1, 0.5) (a stable isotropic solid), got {n}")
+    if r <= 0.0:
+        raise fail(r_name, f"must be positive, got {r} kg/m^3")
+    return e, n, r
+
+
+def _checked_run(poly, contact, harmonics, fmax, mesh_size, contact_angle, damping) -> tuple:
+    """:func:`analyse`'s run parameters checked: ``(fmax, harmonics, damping per harmonic,
+    contact angle, contact point, mesh size)``; an InputError naming the parameter."""
+    fmax = real("fmax", fmax)
+    if fmax <= 0.0:
+        raise fail("fmax", f"must be positive, got {fmax} Hz")
+    ns = _harmonics(harmonics)
+    zeta = _damping(damping, ns)
+    gamma = real("contact_angle", contact_angle)
+    if not abs(gamma) < 0.5 * math.pi:
+        raise fail("contact_angle", f"must be in (-pi/2, pi/2) rad, got {gamma}")
+    try:
+        c = np.array(contact, dtype=np.float64)
+    except (TypeError, ValueError) as exc:
+        raise fail("contact", f"expected an (r, z) point, got {contact!r}") from exc
+    if c.shape != (2,) or not np.all(np.isfinite(c)):
+        raise fail("contact", f"expected a finite (r, z) point, got {contact!r}")
+    area = signed_area(poly)
+    if mesh_size is None:
+        h = math.sqrt(area / 866.0)  # about 2000 near-equilateral triangles (area 0.433 h^2)
+    else:
+        h = real("mesh_size", mesh_size)
+        if h <= 0.0:
+            raise fail("mesh_size", f"must be positive, got {h} m")
+        if area / (0.433 * h * h) > MAX_TRIANGLES:
+            raise fail(
+                "mesh_size",
+                f"{h} m gives about {area / (0.433 * h * h):.3g} triangles, more than "
+                f"{MAX_TRIANGLES}; use a coarser mesh",
+            )
+    return fmax, ns, zeta, gamma, c, h
+
+
+def _clamp(clamped_radius, locs, poly, size, nscalar, contact_node) -> tuple:
+    """``(clamp radius or None, the clamped P2 nodes)``: the nodes at r <= ``clamped_radius``,
+    which must clamp some node, not all, and not the contact point."""
+    clamp_r = None
+    if clamped_radius is not None:
+        clamp_r = real("clamped_radius", clamped_radius)
+        clamped = locs[0] <= clamp_r + 1e-9 * size
+        if not np.any(clamped):
+            raise fail(
+                "clamped_radius",
+                f"clamps no node: the outline's smallest radius is {poly[:, 0].min()} m, "
+                f"got {clamp_r} m",
+            )
+        if np.all(clamped):
+            raise fail("clamped_radius", f"clamps the whole section, got {clamp_r} m")
+    else:
+        clamped = np.zeros(nscalar, dtype=bool)
+    if clamped[contact_node]:
+        raise fail("clamped_radius", f"clamps the contact point, got {clamp_r} m")
+
+    return clamp_r, clamped
+
+
+def _harmonic_rows(
+    n, basic, lam, mu, rho, comp, clamped, ndof, nscalar, fmax, f_rigid, clamp_r, zeta, cg, sg,
+    contact_node, probes, n_points,
+) -> list[tuple]:  # fmt: skip
+    """The modes of harmonic ``n`` below ``fmax`` seen at the contact, one row each: frequency,
+    damping, modal mass, the two shapes at the contact, n, the energy fractions, nodal circles
+    and the nodal shapes."""
+    rows: list[tuple] = []
+    K, M = _harmonic_matrices(n, basic, lam, mu, rho)
+    fixed = np.concatenate([c_[clamped] for c_ in comp])
+    if n == 0:
+        fixed = np.concatenate([fixed, comp[1]])  # torsion uncouples: not seen at the contact
+    free = np.setdiff1d(np.arange(ndof), fixed)
+    Kf = K[free][:, free]
+    Mf = M[free][:, free]
+    nfree = len(free)
+    wmax = 2.0 * math.pi * fmax
+    sigma = -((2.0 * math.pi * f_rigid) ** 2)  # a shift below every mode, rigid ones too
+    k = min(12, nfree - 2)
+    while True:
+        with _one_blas_thread():
+            vals, vecs = eigsh(Kf.tocsc(), k=k, M=Mf.tocsc(), sigma=sigma, which="LM")
+        order = np.argsort(vals)
+        vals, vecs = vals[order], vecs[:, order]
+        if vals[-1] > wmax**2 or k >= nfree - 2:
+            break
+        k = min(2 * k, nfree - 2)
+    for j in range(len(vals)):
+        w2 = vals[j]
+        if w2 > wmax**2 or (clamp_r is None and w2 < (2.0 * math.pi * f_rigid) ** 2):
+            continue
+        x = np.zeros(ndof)
+        x[free] = vecs[:, j]
+        x /= math.sqrt(float(x @ (M @ x)))  # 3-D modal mass 1 kg
+        U, V, W = (x[c_] for c_ in comp)
+        phi_v = cg * U[contact_node] + sg * W[contact_node]
+        phi_l = -sg * U[contact_node] + cg * W[contact_node]
+        a2 = phi_v * phi_v + phi_l * phi_l
+        if a2 <= 1e-24:  # no motion at the contact (an exact node): invisible there
+            continue
+        a = math.sqrt(a2)
+        sign = (
+            1.0
+            if (abs(phi_v) >= abs(phi_l) and phi_v > 0) or (abs(phi_l) > abs(phi_v) and phi_l > 0)
+            else -1.0
+        )
+        mass_block = M[:nscalar, :nscalar]
+        energy = [float(x[c_] @ (mass_block @ x[c_])) for c_ in comp]
+        dominant = (U, V, W)[int(np.argmax(energy))]
+        rows.append(
+            (
+                math.sqrt(w2) / (2.0 * math.pi),
+                zeta[n],
+                1.0 / a2,
+                sign * phi_v / a,
+                sign * phi_l / a,
+                n,
+                energy[2],
+                energy[0],
+                energy[1],
+                _sign_changes(probes @ dominant),
+                np.column_stack([U[:n_points], V[:n_points], W[:n_points]]),
+            )
+        )
+    return rows
+
+
 def analyse(
     outline,
     *,
     contact,
-    E: float = _STEEL[0],
-    nu: float = _STEEL[1],
-    rho: float = _STEEL[2],
+    youngs_modulus: float = STEEL[0],
+    poisson_ratio: float = STEEL[1],
+    density: float = STEEL[2],
     harmonics=range(0, 11),
     fmax: float = 6000.0,
     mesh_size: float | None = None,
     clamped_radius: float | None = None,
     contact_angle: float = 0.0,
     damping=DEFAULT_DAMPING,
+    E: float | None = None,
+    nu: float | None = None,
+    rho: float | None = None,
 ) -> WheelFE:
     """The modes of an axisymmetric wheel, with their character and mesh (see :func:`modes`).
 
@@ -331,43 +491,13 @@ def analyse(
     >>> round(float(fe.modes.frequencies[0])), int(fe.modes.nodal_diameters[0])
     (163, 2)
     """
-    poly = _check_outline(outline)
-    E, nu, rho = _real("E", E), _real("nu", nu), _real("rho", rho)
-    if E <= 0.0:
-        raise _fail("E", f"must be positive, got {E} Pa")
-    if not -1.0 < nu < 0.5:
-        raise _fail("nu", f"must be in (-1, 0.5) (a stable isotropic solid), got {nu}")
-    if rho <= 0.0:
-        raise _fail("rho", f"must be positive, got {rho} kg/m^3")
-    fmax = _real("fmax", fmax)
-    if fmax <= 0.0:
-        raise _fail("fmax", f"must be positive, got {fmax} Hz")
-    ns = _harmonics(harmonics)
-    zeta = _damping(damping, ns)
-    gamma = _real("contact_angle", contact_angle)
-    if not abs(gamma) < 0.5 * math.pi:
-        raise _fail("contact_angle", f"must be in (-pi/2, pi/2) rad, got {gamma}")
-    try:
-        c = np.array(contact, dtype=np.float64)
-    except (TypeError, ValueError) as exc:
-        raise _fail("contact", f"expected an (r, z) point, got {contact!r}") from exc
-    if c.shape != (2,) or not np.all(np.isfinite(c)):
-        raise _fail("contact", f"expected a finite (r, z) point, got {contact!r}")
-    area = _signed_area(poly)
-    if mesh_size is None:
-        h = math.sqrt(area / 866.0)  # about 2000 near-equilateral triangles (area 0.433 h^2)
-    else:
-        h = _real("mesh_size", mesh_size)
-        if h <= 0.0:
-            raise _fail("mesh_size", f"must be positive, got {h} m")
-        if area / (0.433 * h * h) > _MAX_TRIANGLES:
-            raise _fail(
-                "mesh_size",
-                f"{h} m gives about {area / (0.433 * h * h):.3g} triangles, more than "
-                f"{_MAX_TRIANGLES}; use a coarser mesh",
-            )
-    poly, contact_vertex = _insert_contact(poly, c)
-    points, tri, vertex_index, nb = _mesh(poly, h)
+    poly = check_outline(outline)
+    E, nu, rho = _material(youngs_modulus, poisson_ratio, density, E, nu, rho)
+    fmax, ns, zeta, gamma, c, h = _checked_run(
+        poly, contact, harmonics, fmax, mesh_size, contact_angle, damping
+    )
+    poly, contact_vertex = insert_contact(poly, c)
+    points, tri, vertex_index, nb = triangulate(poly, h)
     contact_node = int(vertex_index[contact_vertex])
 
     size = float(np.ptp(poly, axis=0).max())
@@ -377,22 +507,7 @@ def analyse(
     nscalar = locs.shape[1]
     ndof = 3 * nscalar
     comp = [np.arange(nscalar) + k * nscalar for k in range(3)]  # U, V, W
-    clamp_r = None
-    if clamped_radius is not None:
-        clamp_r = _real("clamped_radius", clamped_radius)
-        clamped = locs[0] <= clamp_r + 1e-9 * size
-        if not np.any(clamped):
-            raise _fail(
-                "clamped_radius",
-                f"clamps no node: the outline's smallest radius is {poly[:, 0].min()} m, "
-                f"got {clamp_r} m",
-            )
-        if np.all(clamped):
-            raise _fail("clamped_radius", f"clamps the whole section, got {clamp_r} m")
-    else:
-        clamped = np.zeros(nscalar, dtype=bool)
-    if clamped[contact_node]:
-        raise _fail("clamped_radius", f"clamps the contact point, got {clamp_r} m")
+    clamp_r, clamped = _clamp(clamped_radius, locs, poly, size, nscalar, contact_node)
 
     lam = E * nu / ((1.0 + nu) * (1.0 - 2.0 * nu))  # Lame constants
     mu = E / (2.0 * (1.0 + nu))
@@ -405,63 +520,10 @@ def analyse(
 
     rows: list[tuple] = []
     for n in ns:
-        K, M = _harmonic_matrices(n, basic, lam, mu, rho)
-        fixed = np.concatenate([c_[clamped] for c_ in comp])
-        if n == 0:
-            fixed = np.concatenate([fixed, comp[1]])  # torsion uncouples: not seen at the contact
-        free = np.setdiff1d(np.arange(ndof), fixed)
-        Kf = K[free][:, free]
-        Mf = M[free][:, free]
-        nfree = len(free)
-        wmax = 2.0 * math.pi * fmax
-        sigma = -((2.0 * math.pi * f_rigid) ** 2)  # a shift below every mode, rigid ones too
-        k = min(12, nfree - 2)
-        while True:
-            with _one_blas_thread():
-                vals, vecs = eigsh(Kf.tocsc(), k=k, M=Mf.tocsc(), sigma=sigma, which="LM")
-            order = np.argsort(vals)
-            vals, vecs = vals[order], vecs[:, order]
-            if vals[-1] > wmax**2 or k >= nfree - 2:
-                break
-            k = min(2 * k, nfree - 2)
-        for j in range(len(vals)):
-            w2 = vals[j]
-            if w2 > wmax**2 or (clamp_r is None and w2 < (2.0 * math.pi * f_rigid) ** 2):
-                continue
-            x = np.zeros(ndof)
-            x[free] = vecs[:, j]
-            x /= math.sqrt(float(x @ (M @ x)))  # 3-D modal mass 1 kg
-            U, V, W = (x[c_] for c_ in comp)
-            phi_v = cg * U[contact_node] + sg * W[contact_node]
-            phi_l = -sg * U[contact_node] + cg * W[contact_node]
-            a2 = phi_v * phi_v + phi_l * phi_l
-            if a2 <= 1e-24:  # no motion at the contact (an exact node): invisible there
-                continue
-            a = math.sqrt(a2)
-            sign = (
-                1.0
-                if (abs(phi_v) >= abs(phi_l) and phi_v > 0)
-                or (abs(phi_l) > abs(phi_v) and phi_l > 0)
-                else -1.0
-            )
-            mass_block = M[:nscalar, :nscalar]
-            energy = [float(x[c_] @ (mass_block @ x[c_])) for c_ in comp]
-            dominant = (U, V, W)[int(np.argmax(energy))]
-            rows.append(
-                (
-                    math.sqrt(w2) / (2.0 * math.pi),
-                    zeta[n],
-                    1.0 / a2,
-                    sign * phi_v / a,
-                    sign * phi_l / a,
-                    n,
-                    energy[2],
-                    energy[0],
-                    energy[1],
-                    _sign_changes(probes @ dominant),
-                    np.column_stack([U[: len(points)], V[: len(points)], W[: len(points)]]),
-                )
-            )
+        rows += _harmonic_rows(
+            n, basic, lam, mu, rho, comp, clamped, ndof, nscalar, fmax, f_rigid, clamp_r,
+            zeta, cg, sg, contact_node, probes, len(points),
+        )  # fmt: skip
     rows.sort(key=lambda row: (row[0], row[5]))
     col = list(zip(*rows)) if rows else [()] * 11
     wheel_modes = WheelModes(
@@ -493,15 +555,18 @@ def modes(
     outline,
     *,
     contact,
-    E: float = _STEEL[0],
-    nu: float = _STEEL[1],
-    rho: float = _STEEL[2],
+    youngs_modulus: float = STEEL[0],
+    poisson_ratio: float = STEEL[1],
+    density: float = STEEL[2],
     harmonics=range(0, 11),
     fmax: float = 6000.0,
     mesh_size: float | None = None,
     clamped_radius: float | None = None,
     contact_angle: float = 0.0,
     damping=DEFAULT_DAMPING,
+    E: float | None = None,
+    nu: float | None = None,
+    rho: float | None = None,
 ) -> WheelModes:
     """The modes of an axisymmetric wheel at its contact point, from its cross-section.
 
@@ -514,9 +579,9 @@ def modes(
     contact : (float, float)
         (r_c, z_c), the rolling-circle point on the tread where the shapes are read, m; on the
         outline's boundary.  r_c is the rolling radius (``WheelModes.radius``).
-    E, nu, rho : float
-        Young's modulus (Pa, > 0), Poisson's ratio (in (-1, 0.5)), density (kg/m^3, > 0); steel by
-        default.
+    youngs_modulus, poisson_ratio, density : float
+        Young's modulus E (Pa, > 0), Poisson's ratio nu (in (-1, 0.5)), density rho (kg/m^3,
+        > 0); steel by default.  The names of :class:`wheelrail.Contact`'s constants.
     harmonics : iterable of int
         The numbers of nodal diameters n to solve (default 0-10).
     fmax : float
@@ -534,6 +599,9 @@ def modes(
     damping : float or (float, float, float)
         The modal damping ratio of every mode, or (zeta for n = 0, for n = 1, for n >= 2); default
         :data:`DEFAULT_DAMPING`.
+    E, nu, rho : float, optional
+        Deprecated spellings of ``youngs_modulus``, ``poisson_ratio`` and ``density`` (a
+        ``DeprecationWarning``; the same results).
 
     Returns
     -------
@@ -546,7 +614,8 @@ def modes(
     ------
     InputError
         Naming the parameter: an outline that is not a simple counter-clockwise polygon with r > 0,
-        a contact point off its boundary, E <= 0, nu outside (-1, 0.5), rho <= 0, fmax <= 0, a bad
+        a contact point off its boundary, E <= 0, nu outside (-1, 0.5), rho <= 0 (named as given:
+        ``youngs_modulus`` or ``E``, ...), fmax <= 0, a bad
         mesh size, clamp radius, contact angle, harmonic or damping ratio.
 
     Examples
@@ -562,12 +631,15 @@ def modes(
     >>> round(float(m.frequencies[0]))
     163
     """
+    youngs_modulus, poisson_ratio, density = _material(
+        youngs_modulus, poisson_ratio, density, E, nu, rho
+    )
     return analyse(
         outline,
         contact=contact,
-        E=E,
-        nu=nu,
-        rho=rho,
+        youngs_modulus=youngs_modulus,
+        poisson_ratio=poisson_ratio,
+        density=density,
         harmonics=harmonics,
         fmax=fmax,
         mesh_size=mesh_size,

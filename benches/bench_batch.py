@@ -39,7 +39,8 @@ import wheelrail
 from wheelrail import _core
 from wheelrail.excitation.roughness import CORRUGATED_140
 from wheelrail.excitation.synthesis import generate
-from wheelrail.simulation.run import SETTLE, _kernel_args
+from wheelrail.paper import SETTLE
+from wheelrail.simulation._kernel import kernel_args
 
 DT = 2e-6
 DURATION = 0.11
@@ -114,7 +115,7 @@ def main():
     cores = len(os.sched_getaffinity(0))
     print(f"paper case: {STEPS} steps at dt = {DT:g} s; cores available: {cores}")
     print("load average before: {:.2f} {:.2f} {:.2f}".format(*os.getloadavg()))
-    model, _ = _kernel_args(100e3, 0.010, wheelrail.simulation.run.SPEED, True, None, None, None)
+    model, _ = kernel_args(100e3, 0.010, wheelrail.paper.SPEED, True, None, None, None)
     settle = round(SETTLE / DT)
     rows = np.stack([generate(CORRUGATED_140, DT, DURATION, seed=s) for s in range(LANES)])
     r = np.ascontiguousarray(rows[0])

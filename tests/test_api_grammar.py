@@ -328,17 +328,6 @@ def test_kernel_args_keys_are_what_the_kernel_reads():
     assert _core.stability_limit(model=flexible)[0] > 0.0
 
 
-def test_the_earlier_private_kernel_names_still_work():
-    from wheelrail.simulation import _kernel
-
-    old, _ = _kernel._kernel_args(100e3, 0.01, 38.9, True, None, None, None)
-    new, _ = _kernel.kernel_args(100e3, 0.01, 38.9, True, None, None, None)
-    assert old == new and type(old) is dict
-    assert _kernel._stability_limit is _kernel.stability_limit
-    assert _kernel._moving_run is _kernel.moving_run
-    assert _kernel._discrete_track is _kernel.discrete_track
-
-
 # --------------------------------------------------------------- result-method vocabulary
 @pytest.fixture(scope="module")
 def small_study():

@@ -12,7 +12,7 @@ import pytest
 from wheelrail import Contact, InputError, SimulationError, TrackModel, _core
 from wheelrail.excitation.roughness import CORRUGATED_140
 from wheelrail.excitation.synthesis import generate
-from wheelrail.simulation.run import _kernel_args
+from wheelrail.simulation._kernel import kernel_args
 from wheelrail.studies.montecarlo import STATISTICS, ensemble
 
 DT = 2e-6
@@ -23,7 +23,7 @@ SETTLE = 2500
 def model(**kw):
     args = {"load": 100e3, "offset": 0.010, "speed": 140 / 3.6, "lateral": True}
     args.update(kw)
-    layout, _ = _kernel_args(
+    layout, _ = kernel_args(
         args["load"],
         args["offset"],
         args["speed"],

@@ -38,7 +38,7 @@ class SimulationError(RuntimeError):
 # wheel_lateral, rail_lateral, rail_rotation, small_mass_lateral, wheel_contact_vertical,
 # wheel_contact_lateral (row views of one (11, n) block), and in_contact (bool). The model dict
 # may carry "wheel_modes": None or five lists (frequencies Hz, damping, modal_mass kg, vertical,
-# lateral), the modes the contact sees (wheelrail.simulation._kernel_args).
+# lateral), the modes the contact sees (wheelrail.simulation._kernel.kernel_args).
 def simulate(
     roughness: npt.NDArray[np.float64],
     dt: float,

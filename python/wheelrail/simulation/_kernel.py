@@ -278,20 +278,3 @@ def stability_limit(track, wheel, contact, load, offset, speed, lateral) -> floa
     args = _layout(load, offset, speed, lateral, track, wheel, contact)
     limit, _mode = _core.stability_limit(model=args)
     return float(limit)
-
-
-# The earlier private names, kept while other modules still import them.
-_discrete_track = discrete_track
-
-
-def _kernel_args(
-    load, offset, speed, lateral, track, wheel, contact
-) -> tuple[dict[str, Any], tuple[TrackModel, Wheel, Contact]]:
-    """:func:`kernel_args` typed as the plain dictionary it was (for the modules that still
-    import it by this name)."""
-    args, groups = kernel_args(load, offset, speed, lateral, track, wheel, contact)
-    return dict(args), groups
-
-
-_moving_run = moving_run
-_stability_limit = stability_limit

@@ -12,8 +12,7 @@ from .. import _core
 from .. import _validation as validation
 from ..paper import SETTLE, SPEED
 from ..track.discrete import DiscreteTrack
-from ._kernel import (  # _kernel_args: its earlier home, still imported from here
-    _kernel_args,  # noqa: F401
+from ._kernel import (
     checked_every,
     checked_outputs,
     discrete_track,

@@ -37,7 +37,13 @@ from ..analysis import spectra
 from ..excitation.roughness import CORRUGATED_140, RoughnessSpectrum
 from ..excitation.synthesis import line_layout, random_phases
 from ..paper import SETTLE, SPEED
-from ..simulation._kernel import _discrete_track, _kernel_args, _moving_run, _stability_limit
+from ..simulation._kernel import (
+    KernelArgs,
+    discrete_track,
+    kernel_args,
+    moving_run,
+    stability_limit,
+)
 from ..simulation.result import settle_index
 from .ensemble_result import (
     BAND_OUTPUTS,
@@ -80,7 +86,7 @@ class _Job:
     settle: int
     band_edges: tuple
     keep: tuple
-    kernel: dict
+    kernel: KernelArgs
     window: str | None = "hann"
     #: On a :class:`~wheelrail.DiscreteTrack`: ``{"modes": kernel_modes(...), "start":
     #: s_0, "path_speed": V}``, the moving kernel's inputs, laid out once by the caller (the
@@ -337,10 +343,10 @@ def ensemble(
     """
     n = _count("n", n)
     seed = _count("seed", seed, minimum=0)
-    discrete, moving = _discrete_track(track, position, moving)
+    discrete, moving = discrete_track(track, position, moving)
     # The model first (as in simulate()): a units slip in the offset or speed is named first.
     # On a discrete track the lateral, cross and torsional blocks are Table 2's.
-    kernel, (track, wheel, contact) = _kernel_args(
+    kernel, (track, wheel, contact) = kernel_args(
         load, offset, speed, lateral, None if discrete is not None else track, wheel, contact
     )
     if spectrum is None:
@@ -500,7 +506,7 @@ def _moving_inputs(discrete, dt, kernel, groups, position, moving, samples) -> d
     (position, end zones) first, then the eigen-solve (cached on the track), so the tasks
     receive the laid-out modes; dt checked against every rail mode and the contact."""
     track, wheel, contact = groups
-    limit = _stability_limit(
+    limit = stability_limit(
         track,
         wheel,
         contact,
@@ -509,7 +515,7 @@ def _moving_inputs(discrete, dt, kernel, groups, position, moving, samples) -> d
         kernel["speed"],
         kernel["lateral"],
     )
-    s0, path_speed, modes, check = _moving_run(
+    s0, path_speed, modes, check = moving_run(
         discrete, dt, kernel, limit, position, moving, samples
     )
     if check:  # the kernel names the limit

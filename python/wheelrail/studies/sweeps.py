@@ -52,7 +52,7 @@ from .. import _validation as validation
 from .._parallel import available_cores, gather, progress_bar
 from ..contact import CREEP_LAWS, Contact
 from ..excitation.roughness import CORRUGATED_140
-from ..simulation._kernel import _kernel_args
+from ..simulation._kernel import kernel_args
 from ..simulation.run import simulate
 from ..track.discrete import DiscreteTrack
 from ..track.model import TrackModel
@@ -280,7 +280,8 @@ def point_seed(seed: int, model: dict) -> int:
     seed = validation.integer("seed", seed, minimum=0)
     args = {k: model.get(k, _ENSEMBLE[k]) for k in _MODEL_NAMES}
     discrete = args["track"] if isinstance(args["track"], DiscreteTrack) else None
-    layout, _ = _kernel_args(**{**args, "track": None if discrete is not None else args["track"]})
+    checked, _ = kernel_args(**{**args, "track": None if discrete is not None else args["track"]})
+    layout: dict[str, Any] = dict(checked)  # (hashed, not run: the track entry may differ)
     if discrete is not None:
         position = validation.real("position", model.get("position", _ENSEMBLE["position"]))
         moving = validation.boolean("moving", model.get("moving", _ENSEMBLE["moving"]))
@@ -541,7 +542,7 @@ def _axes_and_base(grid, given: dict) -> tuple[list, dict]:
     discrete = isinstance(base["track"], DiscreteTrack)
     if discrete:
         checked["track"] = None
-    _, (track_model, base["wheel"], base["contact"]) = _kernel_args(**checked)
+    _, (track_model, base["wheel"], base["contact"]) = kernel_args(**checked)
     if not discrete:
         base["track"] = track_model
     return axes, base

@@ -401,6 +401,64 @@ class DiscreteTrack:
         sign = np.concatenate([np.tile([1.0, -1.0], n_nodes), np.ones(n_s)])
         return perm, sign
 
+    def _banded(self) -> dict[str, Any]:
+        """The matrices in LAPACK band storage, DOFs renumbered along the rail (cached).
+
+        Each rail node's ``(w, theta)`` is followed by its sleeper's DOF, if any, so that the
+        track's matrices are banded (an element couples only its two nodes and their sleepers):
+        a direct solve of ``K - omega^2 M`` is then a band LU (``scipy.linalg.solve_banded``,
+        LAPACK ``?gbsv`` with partial pivoting) whose cost grows linearly with the mesh.  Keys:
+        ``perm`` (new DOF -> old), ``inv`` (old -> new), ``bw`` (the half-bandwidth), and
+        ``k_r``, ``k_i``, ``m`` in band storage (``(2 bw + 1, n_dof)``).
+        """
+        cache = self._cache
+        if "banded" in cache:
+            return cache["banded"]
+        mesh = self._mesh()
+        n_nodes = mesh["node_x"].size
+        # sort key: node index, then w, theta, sleeper
+        key = np.concatenate(
+            [
+                np.repeat(np.arange(n_nodes), 2) + np.tile([0.0, 0.25], n_nodes),
+                mesh["sleeper_node"] + 0.5,
+            ]
+        )
+        perm = np.argsort(key, kind="stable")
+        inv = np.empty_like(perm)
+        inv[perm] = np.arange(perm.size)
+        band: dict[str, Any] = {"perm": perm, "inv": inv}
+        pattern = scipy.sparse.coo_matrix(
+            abs(mesh["k_rail"]) + abs(mesh["k_pad"]) + abs(mesh["k_bal"]) + abs(mesh["m"])
+        )
+        band["bw"] = int(np.max(np.abs(inv[pattern.row] - inv[pattern.col])))
+        k_r, k_i = self.stiffness_matrices()
+        band["k_r"] = self._band_of(k_r, band)
+        band["k_i"] = self._band_of(k_i, band)
+        band["m"] = self._band_of(mesh["m"], band)
+        cache["banded"] = band
+        return band
+
+    def _band_of(self, a: Any, band: dict[str, Any] | None = None) -> np.ndarray:
+        """Sparse matrix ``a`` (DOFs as in :meth:`stiffness_matrices`) in the band storage of
+        :meth:`_banded`."""
+        band = self._banded() if band is None else band
+        coo = scipy.sparse.coo_matrix(a)
+        bw, inv = band["bw"], band["inv"]
+        out = np.zeros((2 * bw + 1, a.shape[0]), dtype=coo.dtype)
+        i, j = inv[coo.row], inv[coo.col]
+        np.add.at(out, (bw + i - j, j), coo.data)
+        return out
+
+    def _banded_solve(
+        self, band: dict[str, Any], ab: np.ndarray, dofs: np.ndarray, n: np.ndarray
+    ) -> complex:
+        """``N^T A^-1 N`` for the banded ``A`` (``ab``) and the load ``n`` on ``dofs``."""
+        rhs = np.zeros(ab.shape[1], dtype=complex)
+        rhs[band["inv"][dofs]] = n
+        bw = band["bw"]
+        u = scipy.linalg.solve_banded((bw, bw), ab, rhs, overwrite_ab=True, check_finite=False)
+        return complex(n @ u[band["inv"][dofs]])
+
     def _interior(self, s: float) -> tuple[float, int]:
         """The clamped element's own flexibility at ``s`` (m/N, real) and the element index.
 
@@ -457,16 +515,12 @@ class DiscreteTrack:
         arr = _frequencies(f)
         dofs, n, g, e = self._load_point(position)
         g_h = g / (1.0 + 1j * self._element_loss(e))
-        k_r, k_i = self.stiffness_matrices()
-        k = (k_r + 1j * k_i).tocsc()
-        m = self._mesh()["m"]
-        rhs = np.zeros(k.shape[0], dtype=complex)
-        rhs[dofs] = n
+        band = self._banded()
+        k = band["k_r"] + 1j * band["k_i"]
         out = np.empty(arr.size, dtype=complex)
         for j, fj in enumerate(arr.ravel()):
             w2 = (2.0 * np.pi * fj) ** 2
-            u = scipy.sparse.linalg.splu((k - w2 * m).tocsc()).solve(rhs)
-            out[j] = n @ u[dofs] + g_h
+            out[j] = self._banded_solve(band, k - w2 * band["m"], dofs, n) + g_h
         return out.reshape(arr.shape)
 
     def static_receptance(self, *, position: Any = 0.0, damped: bool = False) -> float | complex:
@@ -553,16 +607,13 @@ class DiscreteTrack:
         """
         arr = _frequencies(f)
         dofs, n, g, _ = self._load_point(position)
-        k_r, _ = self.stiffness_matrices()
-        c = self.damping_matrix()
-        m = self._mesh()["m"]
-        rhs = np.zeros(k_r.shape[0], dtype=complex)
-        rhs[dofs] = n
+        band = self._banded()
+        c = self._band_of(self.damping_matrix())
         out = np.empty(arr.size, dtype=complex)
         for j, fj in enumerate(arr.ravel()):
             w = 2.0 * np.pi * fj
-            u = scipy.sparse.linalg.splu((k_r + 1j * w * c - w * w * m).tocsc()).solve(rhs)
-            out[j] = n @ u[dofs] + g
+            a = band["k_r"] + 1j * w * c - w * w * band["m"]
+            out[j] = self._banded_solve(band, a, dofs, n) + g
         return out.reshape(arr.shape)
 
     def state_space_modes(

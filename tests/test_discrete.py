@@ -120,8 +120,8 @@ def test_receptance_converges_with_element_count():
     # the coarse/fine pair: 4 and 8 elements per bay against 16 (rms of the dB difference over
     # 50 Hz - 5 kHz).  Against 32 elements the error falls ~2x per halving (the features'
     # frequencies converge at second order, their dB error less regularly); against 16, which
-    # carries its own error, measured 1.18 -> 0.52 dB, so the test asks for a factor 2 (the
-    # default 16 is within 0.3 dB rms of 32: docs/discrete.md, "Element convergence")
+    # carries its own error, measured 1.18 -> 0.52 dB, so the test asks for a factor 2 (16
+    # elements are within 0.41 dB rms of the exact solution: docs/discrete.md, "Mesh convergence")
     ref = DiscreteTrack(n_bays=21, end_bays=4, elements_per_bay=16).vertical_receptance(
         F, position=0.5
     )

@@ -72,10 +72,14 @@ __all__ = [
 DEFAULT_N_BAYS = 81
 
 
-#: Default Timoshenko elements per bay: 16 elements are within 0.3 dB rms of 32 over 50 Hz -
-#: 5 kHz and put the third pinned-pinned order within 1.2 % (``docs/discrete.md``, "Element
-#: convergence"; the element converges at second order in Table 1's shear-flexible rail).
-DEFAULT_ELEMENTS_PER_BAY = 16
+#: Default Timoshenko elements per bay: with 64 the receptance of the default track is within
+#: 0.5 dB max / 0.03 dB rms of the exact (dynamic-stiffness) solution of the same track over
+#: 100 Hz - 5 kHz, above a sleeper and at mid-span, and moves by < 0.4 dB when the mesh is
+#: refined twice over; 48 elements leave 0.83 dB and 32 1.8 dB at the sharp third
+#: pinned-pinned feature near 4.6 kHz, whose frequency the element converges to at second
+#: order in Table 1's shear-flexible rail (``docs/discrete.md``, "Mesh convergence").  The
+#: receptance is a band solve (cost linear in the mesh); the eigen-solves grow with it.
+DEFAULT_ELEMENTS_PER_BAY = 64
 
 
 #: Default ``fmax`` of :meth:`DiscreteTrack.state_space_modes`, Hz: with the static residual,
@@ -90,7 +94,11 @@ DEFAULT_STATE_SPACE_FMAX = 7e3
 #: bay.  41 bays with the default 10-bay graded end zones keep 21 bays between the zones, so
 #: the paper's run (0.11 s at 140 km/h, 4.3 m, 7.1 bays) stays 7 bays from them; 12 elements
 #: per bay cost no more modes below 7 kHz than 8 (263 against 255) and halve the element
-#: error at the third pinned-pinned order.
+#: error at the third pinned-pinned order.  Coarser than :data:`DEFAULT_ELEMENTS_PER_BAY`:
+#: the receptance is within 1 dB of the exact solution of the same track up to 2.7 kHz
+#: (7 dB off at the third pinned-pinned feature, 4.6 kHz); 48 elements would bring 5 kHz
+#: within 1 dB for 3 % more modes but ~40 % more time per run and a 10x longer eigen-solve
+#: (``docs/discrete.md``, "Mesh convergence").
 MOVING_WHEEL_N_BAYS = 41
 
 
@@ -149,7 +157,8 @@ class DiscreteTrack:
         length study).
     elements_per_bay : int
         Rail elements per bay, at least 2 and even so that mid-span is a node
-        (:data:`DEFAULT_ELEMENTS_PER_BAY`).
+        (:data:`DEFAULT_ELEMENTS_PER_BAY`, 64: the receptance converged within 0.5 dB to
+        5 kHz; ``docs/discrete.md``, "Mesh convergence").
     pad_cv, ballast_cv, spacing_cv : float
         Coefficients of variation (>= 0) of each support's pad stiffness, ballast stiffness and
         each bay's length: independent lognormal factors of mean 1 (0 = a periodic track).  The
@@ -257,10 +266,13 @@ class DiscreteTrack:
         elements per bay, the default graded end zones (10 bays, +0.3) and viscous references;
         with :meth:`state_space_modes` at its default ``fmax`` (7 kHz) and the static residual
         this is 263 complex modes, ``max |lam| dt = 0.088`` at dt = 2 us, within 0.57 dB of the
-        track's direct viscous solve and 2.3 dB max / 0.28 dB rms of the default 81-bay,
+        track's direct viscous solve and 2.3 dB max / 0.28 dB rms of the 81-bay,
         16-element track over 50 Hz - 5 kHz (the maximum at the pinned-pinned resonance,
-        whose sharp peak depends on the track length; ``docs/discrete.md``).  ``changes``
-        override any field.
+        whose sharp peak depends on the track length; ``docs/discrete.md``).  Its mesh is
+        converged within 1 dB up to 2.7 kHz, not to 5 kHz (the third pinned-pinned feature,
+        4.6 kHz, is 7 dB off the exact solution): ``elements_per_bay=48`` brings 5 kHz within
+        0.6 dB for 270 modes instead of 263 and ~40 % more time per run (``docs/discrete.md``,
+        "Mesh convergence").  ``changes`` override any field.
 
         Examples
         --------

@@ -169,11 +169,12 @@ def test_reference_end_zone_sampling_is_negligible():
 
 
 def test_reference_is_the_limit_of_the_finite_elements():
-    # The package's FE at a very fine mesh agrees with the exact solution: 0.18 dB max and
-    # 0.017 dB rms with 96 elements per bay (measured; the max at the sharp third
-    # pinned-pinned feature near 4.6 kHz), and the error falls by ~(96/48)^2 = 4 from 48 to 96
-    # elements: the element converges at second order, to this reference.  A 41-bay track
-    # (the reference models any track) keeps the fine solves cheap.
+    # The package's FE at a very fine mesh agrees with the exact solution: 0.15 dB max and
+    # 0.014 dB rms with 96 elements per bay (measured; the max at the sharp third
+    # pinned-pinned feature near 4.6 kHz, whose frequency error is second order in the
+    # element length), and the error falls by (96/48)^2 = 4 from 48 to 96 elements (measured
+    # 4.07): the element converges at second order, to this reference.  A 41-bay track (the
+    # reference models any track) keeps the fine solves cheap.
     errs = {}
     for x in (0.0, 0.5):
         t = DiscreteTrack(n_bays=41)
@@ -182,7 +183,7 @@ def test_reference_is_the_limit_of_the_finite_elements():
             a = t.replace(elements_per_bay=n_e).vertical_receptance(F, position=x)
             errs[n_e, x] = db_error(a, ref)
         mx, rms = errs[96, x]
-        assert mx < 0.25 and rms < 0.03, (x, errs[96, x])
+        assert mx < 0.2 and rms < 0.02, (x, errs[96, x])
         ratio = errs[48, x][0] / errs[96, x][0]
         assert 3.0 < ratio < 5.0, (x, ratio)
 
@@ -195,7 +196,20 @@ def test_default_mesh_is_converged_to_5_khz(default_track_receptances, x):
     # feature near 4.6 kHz, whose frequency the element converges to at second order) ...
     mx, rms = db_error(r["default", x], r["refined", x])
     assert mx < 1.0, (x, mx, rms)
-    # ... and the default mesh is within 1 dB of the exact solution of the same track.
+    # (measured 0.32 dB) ... and the default mesh is within 1 dB of the exact solution of the
+    # same track (measured 0.42 dB max, 0.039 dB rms: the error is only at the sharp peaks).
     mx, rms = db_error(r["default", x], r["exact", x])
     assert mx < 1.0, (x, mx, rms)
-    assert rms < 0.1, (x, mx, rms)  # a flat 0.04 dB measured: the error is only at the peaks
+    assert rms < 0.1, (x, mx, rms)
+
+
+@pytest.mark.parametrize("x", [0.0, 0.5])
+def test_moving_wheel_track_is_converged_to_2_7_khz(x):
+    # for_moving_wheel keeps 12 elements per bay for its cost (docs/discrete.md, "Mesh
+    # convergence"): within 1 dB of the exact solution of its own 41-bay track below 2.7 kHz
+    # (measured 0.38 dB; the second pinned-pinned feature at 2.8 kHz is the first beyond),
+    # not to 5 kHz (3.5-3.9 dB at the third, 4.6 kHz).
+    t = DiscreteTrack.for_moving_wheel()
+    f = F[F < 2700.0]
+    mx, rms = db_error(t.vertical_receptance(f, position=x), exact_receptance(t, f, x))
+    assert mx < 1.0, (x, mx, rms)

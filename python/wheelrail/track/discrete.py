@@ -11,7 +11,7 @@ finite elements on discrete pad - sleeper mass - ballast supports.
 * :class:`DiscreteTrack` -- the track (frozen dataclass): Table 1 converted per support, a length
   chosen so that its ends do not matter, optional seeded random variation of the supports.
 * :meth:`DiscreteTrack.vertical_receptance` -- the point receptance at any position in the
-  central bay by a direct sparse frequency-domain solve (also reached through
+  central bay by a direct banded frequency-domain solve (also reached through
   :func:`wheelrail.vertical_receptance` with ``track=``).
 * :meth:`DiscreteTrack.modes` -> :class:`TrackModes` -- undamped modes with modal loss factors,
   mass-normalised, with the rail-displacement shapes evaluated at any running position by the
@@ -494,10 +494,11 @@ class DiscreteTrack:
     def vertical_receptance(self, f: Any, *, position: Any = 0.0) -> np.ndarray:
         """Vertical point receptance at ``position`` in the central bay, m/N.
 
-        A direct solve ``(K_r + i K_i - omega^2 M) u = N(x)`` at each frequency (sparse LU,
-        ``scipy.sparse.linalg.splu``), and ``alpha = N(x)^T u + g_e / (1 + i eta_e)``, with
-        ``N(x)`` the element's displacement shape functions at the load point and ``g_e`` the
-        loaded element's own flexibility clamped at its nodes
+        A direct solve ``(K_r + i K_i - omega^2 M) u = N(x)`` at each frequency (band LU,
+        ``scipy.linalg.solve_banded``, the DOFs renumbered along the rail), and
+        ``alpha = N(x)^T u + g_e / (1 + i eta_e)``, with ``N(x)`` the element's displacement
+        shape functions at the load point and ``g_e`` the loaded element's own flexibility
+        clamped at its nodes
         (``wheelrail.track._timoshenko._point_flexibility``, zero at nodes), which makes the static
         deflection exact between nodes: the load and the response are at the same running
         position, anywhere in an element.
@@ -601,7 +602,7 @@ class DiscreteTrack:
     def viscous_receptance(self, f: Any, *, position: Any = 0.0) -> np.ndarray:
         """Vertical point receptance of the viscous (causal) track at ``position``, m/N.
 
-        A direct sparse solve ``(K_r + i omega C - omega^2 M) u = N(x)`` at each frequency,
+        A direct band solve ``(K_r + i omega C - omega^2 M) u = N(x)`` at each frequency,
         ``alpha = N(x)^T u + g_e``, as :meth:`vertical_receptance` with ``C`` of
         :meth:`damping_matrix` in place of the hysteretic ``K_i / omega``.  The loaded
         element's clamped flexibility ``g_e`` is taken undamped (its viscous loss

@@ -11,7 +11,7 @@ finite elements on discrete pad - sleeper mass - ballast supports.
 * :class:`DiscreteTrack` -- the track (frozen dataclass): Table 1 converted per support, a length
   chosen so that its ends do not matter, optional seeded random variation of the supports.
 * :meth:`DiscreteTrack.vertical_receptance` -- the point receptance at any position in the
-  central bay by a direct sparse frequency-domain solve (also reached through
+  central bay by a direct banded frequency-domain solve (also reached through
   :func:`wheelrail.vertical_receptance` with ``track=``).
 * :meth:`DiscreteTrack.modes` -> :class:`TrackModes` -- undamped modes with modal loss factors,
   mass-normalised, with the rail-displacement shapes evaluated at any running position by the
@@ -72,10 +72,14 @@ __all__ = [
 DEFAULT_N_BAYS = 81
 
 
-#: Default Timoshenko elements per bay: 16 elements are within 0.3 dB rms of 32 over 50 Hz -
-#: 5 kHz and put the third pinned-pinned order within 1.2 % (``docs/discrete.md``, "Element
-#: convergence"; the element converges at second order in Table 1's shear-flexible rail).
-DEFAULT_ELEMENTS_PER_BAY = 16
+#: Default Timoshenko elements per bay: with 64 the receptance of the default track is within
+#: 0.5 dB max / 0.03 dB rms of the exact (dynamic-stiffness) solution of the same track over
+#: 100 Hz - 5 kHz, above a sleeper and at mid-span, and moves by < 0.4 dB when the mesh is
+#: refined twice over; 48 elements leave 0.83 dB and 32 1.8 dB at the sharp third
+#: pinned-pinned feature near 4.6 kHz, whose frequency the element converges to at second
+#: order in Table 1's shear-flexible rail (``docs/discrete.md``, "Mesh convergence").  The
+#: receptance is a band solve (cost linear in the mesh); the eigen-solves grow with it.
+DEFAULT_ELEMENTS_PER_BAY = 64
 
 
 #: Default ``fmax`` of :meth:`DiscreteTrack.state_space_modes`, Hz: with the static residual,
@@ -90,7 +94,11 @@ DEFAULT_STATE_SPACE_FMAX = 7e3
 #: bay.  41 bays with the default 10-bay graded end zones keep 21 bays between the zones, so
 #: the paper's run (0.11 s at 140 km/h, 4.3 m, 7.1 bays) stays 7 bays from them; 12 elements
 #: per bay cost no more modes below 7 kHz than 8 (263 against 255) and halve the element
-#: error at the third pinned-pinned order.
+#: error at the third pinned-pinned order.  Coarser than :data:`DEFAULT_ELEMENTS_PER_BAY`:
+#: the receptance is within 1 dB of the exact solution of the same track up to 2.7 kHz
+#: (7 dB off at the third pinned-pinned feature, 4.6 kHz); 48 elements would bring 5 kHz
+#: within 1 dB for 3 % more modes but ~40 % more time per run and a 10x longer eigen-solve
+#: (``docs/discrete.md``, "Mesh convergence").
 MOVING_WHEEL_N_BAYS = 41
 
 
@@ -149,7 +157,8 @@ class DiscreteTrack:
         length study).
     elements_per_bay : int
         Rail elements per bay, at least 2 and even so that mid-span is a node
-        (:data:`DEFAULT_ELEMENTS_PER_BAY`).
+        (:data:`DEFAULT_ELEMENTS_PER_BAY`, 64: the receptance converged within 0.5 dB to
+        5 kHz; ``docs/discrete.md``, "Mesh convergence").
     pad_cv, ballast_cv, spacing_cv : float
         Coefficients of variation (>= 0) of each support's pad stiffness, ballast stiffness and
         each bay's length: independent lognormal factors of mean 1 (0 = a periodic track).  The
@@ -257,10 +266,13 @@ class DiscreteTrack:
         elements per bay, the default graded end zones (10 bays, +0.3) and viscous references;
         with :meth:`state_space_modes` at its default ``fmax`` (7 kHz) and the static residual
         this is 263 complex modes, ``max |lam| dt = 0.088`` at dt = 2 us, within 0.57 dB of the
-        track's direct viscous solve and 2.3 dB max / 0.28 dB rms of the default 81-bay,
+        track's direct viscous solve and 2.3 dB max / 0.28 dB rms of the 81-bay,
         16-element track over 50 Hz - 5 kHz (the maximum at the pinned-pinned resonance,
-        whose sharp peak depends on the track length; ``docs/discrete.md``).  ``changes``
-        override any field.
+        whose sharp peak depends on the track length; ``docs/discrete.md``).  Its mesh is
+        converged within 1 dB up to 2.7 kHz, not to 5 kHz (the third pinned-pinned feature,
+        4.6 kHz, is 7 dB off the exact solution): ``elements_per_bay=48`` brings 5 kHz within
+        0.6 dB for 270 modes instead of 263 and ~40 % more time per run (``docs/discrete.md``,
+        "Mesh convergence").  ``changes`` override any field.
 
         Examples
         --------
@@ -401,6 +413,64 @@ class DiscreteTrack:
         sign = np.concatenate([np.tile([1.0, -1.0], n_nodes), np.ones(n_s)])
         return perm, sign
 
+    def _banded(self) -> dict[str, Any]:
+        """The matrices in LAPACK band storage, DOFs renumbered along the rail (cached).
+
+        Each rail node's ``(w, theta)`` is followed by its sleeper's DOF, if any, so that the
+        track's matrices are banded (an element couples only its two nodes and their sleepers):
+        a direct solve of ``K - omega^2 M`` is then a band LU (``scipy.linalg.solve_banded``,
+        LAPACK ``?gbsv`` with partial pivoting) whose cost grows linearly with the mesh.  Keys:
+        ``perm`` (new DOF -> old), ``inv`` (old -> new), ``bw`` (the half-bandwidth), and
+        ``k_r``, ``k_i``, ``m`` in band storage (``(2 bw + 1, n_dof)``).
+        """
+        cache = self._cache
+        if "banded" in cache:
+            return cache["banded"]
+        mesh = self._mesh()
+        n_nodes = mesh["node_x"].size
+        # sort key: node index, then w, theta, sleeper
+        key = np.concatenate(
+            [
+                np.repeat(np.arange(n_nodes), 2) + np.tile([0.0, 0.25], n_nodes),
+                mesh["sleeper_node"] + 0.5,
+            ]
+        )
+        perm = np.argsort(key, kind="stable")
+        inv = np.empty_like(perm)
+        inv[perm] = np.arange(perm.size)
+        band: dict[str, Any] = {"perm": perm, "inv": inv}
+        pattern = scipy.sparse.coo_matrix(
+            abs(mesh["k_rail"]) + abs(mesh["k_pad"]) + abs(mesh["k_bal"]) + abs(mesh["m"])
+        )
+        band["bw"] = int(np.max(np.abs(inv[pattern.row] - inv[pattern.col])))
+        k_r, k_i = self.stiffness_matrices()
+        band["k_r"] = self._band_of(k_r, band)
+        band["k_i"] = self._band_of(k_i, band)
+        band["m"] = self._band_of(mesh["m"], band)
+        cache["banded"] = band
+        return band
+
+    def _band_of(self, a: Any, band: dict[str, Any] | None = None) -> np.ndarray:
+        """Sparse matrix ``a`` (DOFs as in :meth:`stiffness_matrices`) in the band storage of
+        :meth:`_banded`."""
+        band = self._banded() if band is None else band
+        coo = scipy.sparse.coo_matrix(a)
+        bw, inv = band["bw"], band["inv"]
+        out = np.zeros((2 * bw + 1, a.shape[0]), dtype=coo.dtype)
+        i, j = inv[coo.row], inv[coo.col]
+        np.add.at(out, (bw + i - j, j), coo.data)
+        return out
+
+    def _banded_solve(
+        self, band: dict[str, Any], ab: np.ndarray, dofs: np.ndarray, n: np.ndarray
+    ) -> complex:
+        """``N^T A^-1 N`` for the banded ``A`` (``ab``) and the load ``n`` on ``dofs``."""
+        rhs = np.zeros(ab.shape[1], dtype=complex)
+        rhs[band["inv"][dofs]] = n
+        bw = band["bw"]
+        u = scipy.linalg.solve_banded((bw, bw), ab, rhs, overwrite_ab=True, check_finite=False)
+        return complex(n @ u[band["inv"][dofs]])
+
     def _interior(self, s: float) -> tuple[float, int]:
         """The clamped element's own flexibility at ``s`` (m/N, real) and the element index.
 
@@ -424,10 +494,11 @@ class DiscreteTrack:
     def vertical_receptance(self, f: Any, *, position: Any = 0.0) -> np.ndarray:
         """Vertical point receptance at ``position`` in the central bay, m/N.
 
-        A direct solve ``(K_r + i K_i - omega^2 M) u = N(x)`` at each frequency (sparse LU,
-        ``scipy.sparse.linalg.splu``), and ``alpha = N(x)^T u + g_e / (1 + i eta_e)``, with
-        ``N(x)`` the element's displacement shape functions at the load point and ``g_e`` the
-        loaded element's own flexibility clamped at its nodes
+        A direct solve ``(K_r + i K_i - omega^2 M) u = N(x)`` at each frequency (band LU,
+        ``scipy.linalg.solve_banded``, the DOFs renumbered along the rail), and
+        ``alpha = N(x)^T u + g_e / (1 + i eta_e)``, with ``N(x)`` the element's displacement
+        shape functions at the load point and ``g_e`` the loaded element's own flexibility
+        clamped at its nodes
         (``wheelrail.track._timoshenko._point_flexibility``, zero at nodes), which makes the static
         deflection exact between nodes: the load and the response are at the same running
         position, anywhere in an element.
@@ -457,16 +528,12 @@ class DiscreteTrack:
         arr = _frequencies(f)
         dofs, n, g, e = self._load_point(position)
         g_h = g / (1.0 + 1j * self._element_loss(e))
-        k_r, k_i = self.stiffness_matrices()
-        k = (k_r + 1j * k_i).tocsc()
-        m = self._mesh()["m"]
-        rhs = np.zeros(k.shape[0], dtype=complex)
-        rhs[dofs] = n
+        band = self._banded()
+        k = band["k_r"] + 1j * band["k_i"]
         out = np.empty(arr.size, dtype=complex)
         for j, fj in enumerate(arr.ravel()):
             w2 = (2.0 * np.pi * fj) ** 2
-            u = scipy.sparse.linalg.splu((k - w2 * m).tocsc()).solve(rhs)
-            out[j] = n @ u[dofs] + g_h
+            out[j] = self._banded_solve(band, k - w2 * band["m"], dofs, n) + g_h
         return out.reshape(arr.shape)
 
     def static_receptance(self, *, position: Any = 0.0, damped: bool = False) -> float | complex:
@@ -535,7 +602,7 @@ class DiscreteTrack:
     def viscous_receptance(self, f: Any, *, position: Any = 0.0) -> np.ndarray:
         """Vertical point receptance of the viscous (causal) track at ``position``, m/N.
 
-        A direct sparse solve ``(K_r + i omega C - omega^2 M) u = N(x)`` at each frequency,
+        A direct band solve ``(K_r + i omega C - omega^2 M) u = N(x)`` at each frequency,
         ``alpha = N(x)^T u + g_e``, as :meth:`vertical_receptance` with ``C`` of
         :meth:`damping_matrix` in place of the hysteretic ``K_i / omega``.  The loaded
         element's clamped flexibility ``g_e`` is taken undamped (its viscous loss
@@ -553,16 +620,13 @@ class DiscreteTrack:
         """
         arr = _frequencies(f)
         dofs, n, g, _ = self._load_point(position)
-        k_r, _ = self.stiffness_matrices()
-        c = self.damping_matrix()
-        m = self._mesh()["m"]
-        rhs = np.zeros(k_r.shape[0], dtype=complex)
-        rhs[dofs] = n
+        band = self._banded()
+        c = self._band_of(self.damping_matrix())
         out = np.empty(arr.size, dtype=complex)
         for j, fj in enumerate(arr.ravel()):
             w = 2.0 * np.pi * fj
-            u = scipy.sparse.linalg.splu((k_r + 1j * w * c - w * w * m).tocsc()).solve(rhs)
-            out[j] = n @ u[dofs] + g
+            a = band["k_r"] + 1j * w * c - w * w * band["m"]
+            out[j] = self._banded_solve(band, a, dofs, n) + g
         return out.reshape(arr.shape)
 
     def state_space_modes(

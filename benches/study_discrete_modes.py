@@ -8,7 +8,7 @@ and ``|lam| dt`` at dt = 2 us, and the max / rms dB error of the modal receptanc
 without the static residual, over 50 Hz - 5 kHz above a sleeper and at mid-span, against
 
 * ``modal``: the direct viscous solve of the same track (the truncation error alone), and
-* ``total``: the direct viscous solve of the default track (81 bays, 16 elements per bay),
+* ``total``: the direct viscous solve of the 81-bay track with 16 elements per bay,
   which adds the track-length and element errors.
 
 Also prints the viscous-vs-hysteretic comparison of the default track (``--compare``).

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 import wheelrail as wr
-from wheelrail.track._timoshenko import _element_mass, _element_stiffness, _shape
+from wheelrail.track._timoshenko import element_mass, element_stiffness, shape_functions
 from wheelrail.track.discrete import DiscreteTrack, TrackModes, pinned_pinned_frequency
 from wheelrail.track.receptance import TrackParameters
 
@@ -38,19 +38,23 @@ def test_element_stiffness_is_the_strain_energy_of_the_shape_functions():
     phi = 12.0 * EI / (kGA * le * le)
     t, w = np.polynomial.legendre.leggauss(8)
     xi, h = 0.5 * (t + 1.0), 1e-6
-    nw, nt = _shape(xi, le, phi)
-    dnw = (_shape(xi + h, le, phi)[0] - _shape(xi - h, le, phi)[0]) / (2.0 * h * le)
-    dnt = (_shape(xi + h, le, phi)[1] - _shape(xi - h, le, phi)[1]) / (2.0 * h * le)
+    nw, nt = shape_functions(xi, le, phi)
+    dnw = (shape_functions(xi + h, le, phi)[0] - shape_functions(xi - h, le, phi)[0]) / (
+        2.0 * h * le
+    )
+    dnt = (shape_functions(xi + h, le, phi)[1] - shape_functions(xi - h, le, phi)[1]) / (
+        2.0 * h * le
+    )
     wq = 0.5 * le * w
     k = EI * (dnt.T * wq) @ dnt + kGA * ((dnw - nt).T * wq) @ (dnw - nt)
-    ref = _element_stiffness(le, EI, kGA)
+    ref = element_stiffness(le, EI, kGA)
     np.testing.assert_allclose(k, ref, rtol=1e-6, atol=1e-6 * np.abs(ref).max())
 
 
 def test_element_mass_reduces_to_the_euler_bernoulli_consistent_mass():
     # phi = 0 and no rotary inertia: the textbook (rho A L / 420) [156, 22L, ...] matrix
     le = 0.3
-    m = _element_mass(le, 420.0 / le, 0.0, 0.0)
+    m = element_mass(le, 420.0 / le, 0.0, 0.0)
     ref = np.array(
         [
             [156.0, 22.0 * le, 54.0, -13.0 * le],
@@ -77,8 +81,8 @@ def test_simply_supported_bay_converges_to_the_timoshenko_frequency():
         k, m = np.zeros((n, n)), np.zeros((n, n))
         for e in range(ne):
             d = slice(2 * e, 2 * e + 4)
-            k[d, d] += _element_stiffness(le, EI, kGA)
-            m[d, d] += _element_mass(le, rA, rI, 12.0 * EI / (kGA * le * le))
+            k[d, d] += element_stiffness(le, EI, kGA)
+            m[d, d] += element_mass(le, rA, rI, 12.0 * EI / (kGA * le * le))
         keep = [i for i in range(n) if i not in (0, n - 2)]
         w2 = scipy.linalg.eigh(k[np.ix_(keep, keep)], m[np.ix_(keep, keep)], eigvals_only=True)
         err.append(math.sqrt(w2[0]) / (2.0 * math.pi) / exact - 1.0)

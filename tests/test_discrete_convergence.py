@@ -144,7 +144,7 @@ def test_piece_stiffness_is_the_element_stiffness_at_low_frequency():
     # The FE element's stiffness is exact statically (Friedman & Kosmatka 1993), so the exact
     # dynamic stiffness tends to it as omega -> 0 (here 1 rad/s): a check of the wave
     # numbers, the rotation ratio r(k) and the sign conventions of Q and M.
-    from wheelrail.track._timoshenko import _element_stiffness
+    from wheelrail.track._timoshenko import element_stiffness
     from wheelrail.track.receptance import TrackParameters
 
     p = TrackParameters()
@@ -153,7 +153,7 @@ def test_piece_stiffness_is_the_element_stiffness_at_low_frequency():
         d = _piece_stiffness(
             np.array([length]), 1.0, np.array([1.0 + 0j]), EI, kGA, p.rho * p.A, p.rho * p.I
         )[0]
-        k = _element_stiffness(length, EI, kGA)
+        k = element_stiffness(length, EI, kGA)
         # (the inertia at 1 rad/s is < 1e-7 of the stiffness, rounding ~1e-9)
         assert np.max(np.abs(d - k)) < 1e-6 * np.max(np.abs(k))
 

@@ -79,7 +79,8 @@ def simulate(
         :meth:`DiscreteTrack.for_moving_wheel()
         <wheelrail.track.discrete.DiscreteTrack.for_moving_wheel>`
         (263 modes, ~2 s to solve, ~70 ms per paper-case run); the default 81-bay
-        ``DiscreteTrack()`` has 520 modes and takes ~80 s to solve.
+        ``DiscreteTrack()`` (64 elements a bay, converged to 5 kHz for receptances) has 536
+        modes and takes minutes to solve.
     wheel : Wheel, optional
         M_wx, M_wy (default: the paper's 595 kg and 865 kg) and optionally the wheel's modes at
         the contact (:class:`WheelModes`; split for rotation at ``speed`` when

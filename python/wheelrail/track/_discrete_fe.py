@@ -9,7 +9,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 import scipy.sparse
 
-from ._timoshenko import _element_mass, _element_stiffness
+from ._timoshenko import element_mass, element_stiffness
 
 if TYPE_CHECKING:  # annotations only: DiscreteTrack._mesh() calls assemble()
     from .discrete import DiscreteTrack
@@ -64,8 +64,8 @@ def assemble(
     idx = np.arange(4)
     for e, length in enumerate(le):
         phi = 12.0 * EI / (kGA * length * length)
-        ke = _element_stiffness(length, EI, kGA)
-        me = _element_mass(length, rhoA, rhoI, phi)
+        ke = element_stiffness(length, EI, kGA)
+        me = element_mass(length, rhoA, rhoI, phi)
         dofs = 2 * e + idx
         rows.append(np.repeat(dofs, 4))
         cols.append(np.tile(dofs, 4))

@@ -117,10 +117,3 @@ def point_flexibility(xi: float, le: float, EI: float, kGA: float) -> float:
     kb = element_stiffness(b, EI, kGA)[:2, :2]  # and node 1 of the right part
     s = ka + kb
     return float(s[1, 1] / (s[0, 0] * s[1, 1] - s[0, 1] * s[1, 0]))
-
-
-# The earlier private names, kept while other modules still import them.
-_shape = shape_functions
-_element_stiffness = element_stiffness
-_element_mass = element_mass
-_point_flexibility = point_flexibility

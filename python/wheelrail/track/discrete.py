@@ -48,9 +48,9 @@ import scipy.sparse.linalg
 
 from .. import _validation as validation
 from ._discrete_fe import assemble
-from ._timoshenko import _point_flexibility, _shape
+from ._timoshenko import point_flexibility, shape_functions
 from .discrete_modes import TrackModes, _positions
-from .receptance import TrackParameters, _frequencies
+from .receptance import TrackParameters
 from .statespace import DENSE_MAX_DOF, StateSpaceModes, quadratic_modes
 from .viscous import ViscousDamping, support_resonances
 
@@ -372,7 +372,7 @@ class DiscreteTrack:
         node_x, le = mesh["node_x"], mesh["le"]
         e = int(np.clip(np.searchsorted(node_x, s, side="right") - 1, 0, le.size - 1))
         xi = (s - node_x[e]) / le[e]
-        nw, _ = _shape(np.array([xi]), le[e], mesh["phi"][e])
+        nw, _ = shape_functions(np.array([xi]), le[e], mesh["phi"][e])
         return 2 * e + np.arange(4), nw[0]
 
     def _load_point(self, position: Any) -> tuple[np.ndarray, np.ndarray, float, int]:
@@ -475,7 +475,7 @@ class DiscreteTrack:
         """The clamped element's own flexibility at ``s`` (m/N, real) and the element index.
 
         Added to the nodal solution ``N^T u`` it makes the static deflection under a load
-        inside an element exact (``wheelrail.track._timoshenko._point_flexibility``); zero at nodes.
+        inside an element exact (``wheelrail.track._timoshenko.point_flexibility``); zero at nodes.
         The hysteretic receptance gives it the element's loss factor (divided by
         ``1 + i eta_e``); the viscous model keeps it undamped, a static series flexibility, as
         the moving contact's kernel and the modal residual (:meth:`StateSpaceModes.static_residual`)
@@ -485,7 +485,7 @@ class DiscreteTrack:
         node_x, le = mesh["node_x"], mesh["le"]
         e = int(np.clip(np.searchsorted(node_x, s, side="right") - 1, 0, le.size - 1))
         xi = (s - node_x[e]) / le[e]
-        return _point_flexibility(xi, le[e], p.E * p.I, p.kappa * p.G * p.A), e
+        return point_flexibility(xi, le[e], p.E * p.I, p.kappa * p.G * p.A), e
 
     def _element_loss(self, e: int) -> float:
         """Hysteretic loss factor of rail element ``e`` (``eta_r`` plus its end-zone part)."""
@@ -499,7 +499,7 @@ class DiscreteTrack:
         ``alpha = N(x)^T u + g_e / (1 + i eta_e)``, with ``N(x)`` the element's displacement
         shape functions at the load point and ``g_e`` the loaded element's own flexibility
         clamped at its nodes
-        (``wheelrail.track._timoshenko._point_flexibility``, zero at nodes), which makes the static
+        (``wheelrail.track._timoshenko.point_flexibility``, zero at nodes), which makes the static
         deflection exact between nodes: the load and the response are at the same running
         position, anywhere in an element.
 
@@ -525,7 +525,7 @@ class DiscreteTrack:
         >>> bool(abs(a5) > abs(a0))  # softer at mid-span
         True
         """
-        arr = _frequencies(f)
+        arr = validation.frequencies(f)
         dofs, n, g, e = self._load_point(position)
         g_h = g / (1.0 + 1j * self._element_loss(e))
         band = self._banded()
@@ -618,7 +618,7 @@ class DiscreteTrack:
         >>> round(float(abs(a)) / t.static_receptance(position=0.5), 6)
         1.0
         """
-        arr = _frequencies(f)
+        arr = validation.frequencies(f)
         dofs, n, g, _ = self._load_point(position)
         band = self._banded()
         c = self._band_of(self.damping_matrix())

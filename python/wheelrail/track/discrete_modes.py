@@ -20,8 +20,7 @@ import scipy.sparse
 import scipy.sparse.linalg
 
 from .. import _validation as validation
-from ._timoshenko import _shape
-from .receptance import _frequencies
+from ._timoshenko import shape_functions
 
 if TYPE_CHECKING:  # annotations only: DiscreteTrack.modes() builds a TrackModes
     from .discrete import DiscreteTrack
@@ -151,7 +150,7 @@ class TrackModes:
         xi = (flat - node_x[e]) / le[e]
         out = np.empty((flat.size, self.n_modes))
         for k, (ek, xk) in enumerate(zip(e, xi)):
-            nw, _ = _shape(np.array([xk]), le[ek], phi[ek])
+            nw, _ = shape_functions(np.array([xk]), le[ek], phi[ek])
             out[k] = nw[0] @ self.shapes[2 * ek : 2 * ek + 4]
         return out.reshape(*sa.shape, self.n_modes)
 
@@ -188,7 +187,7 @@ class TrackModes:
         ``"diagonal"``: ``sum_j phi_j(x)^2 / (omega_j^2 (1 + i eta_j) - w^2)``, the damping's
         off-diagonal terms dropped.  ``residual`` adds :meth:`residual_flexibility`.
         """
-        arr = _frequencies(f)
+        arr = validation.frequencies(f)
         if coupling not in ("full", "diagonal"):
             raise validation.error("coupling", f"must be one of full, diagonal; got {coupling!r}")
         s = float(self.track.position(_positions(position)))

@@ -255,7 +255,6 @@ class LateralReceptances(NamedTuple):
 
 #: The frequencies check (:func:`wheelrail._validation.frequencies`) under its earlier name,
 #: kept while other modules still import it from here.
-_frequencies = validation.frequencies
 
 
 def _params(params: TrackParameters | None) -> TrackParameters:

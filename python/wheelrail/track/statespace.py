@@ -270,7 +270,7 @@ class StateSpaceModes:
                    [w_e, theta_e, w_(e+1), theta_(e+1)]_j,
 
     ``N`` the Friedman-Kosmatka displacement shape functions
-    (``wheelrail.track._timoshenko._shape``)
+    (``wheelrail.track._timoshenko.shape_functions``)
     and ``(w, theta) = rail_shapes[node, :, j]``.
 
     The modal sum is accurate to roundoff away from the rail's graded end zones; inside them

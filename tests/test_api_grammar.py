@@ -377,3 +377,54 @@ def test_to_pandas_on_every_result():
     assert "k_H" in lin.summary()
     with pytest.raises(InputError, match="^frequency: "):
         transfer_functions([[100.0, 1000.0]]).to_pandas()
+
+
+# ------------------------------------------------- the ensemble's and the sweep's vocabulary
+@pytest.fixture(scope="module")
+def small_sweep():
+    # (nonzero offsets: at 0 the rail's lateral response is zero and its band levels -inf dB)
+    return wr.sweep({"offset": [0.005, 0.01]}, 3, seed=2, duration=0.02, settle=0.005)
+
+
+def test_ensemble_and_sweep_share_percentiles_and_band_percentiles(small_sweep):
+    ens = small_sweep.at(offset=0.01)
+    for q in ((5, 50, 95), 50):
+        np.testing.assert_array_equal(
+            small_sweep.percentiles("peak_vertical_force", q)[..., 1],
+            ens.percentiles("peak_vertical_force", q),
+        )
+        np.testing.assert_array_equal(
+            np.asarray(small_sweep.band_percentiles("rail_lateral", q))[..., 1, :],
+            ens.band_percentiles("rail_lateral", q),
+        )
+    with pytest.raises(wr.InputError, match="^statistic: "):
+        ens.percentiles("nothing")
+    with pytest.raises(wr.InputError, match="^output: "):
+        small_sweep.band_percentiles("wheel_vertical")
+
+
+def test_ensemble_tables_take_bands_explicitly(small_sweep, tmp_path, monkeypatch):
+    pytest.importorskip("pandas")
+    ens = small_sweep.at(offset=0.005)
+    monkeypatch.setattr(validation, "_warned", set())
+    with pytest.warns(FutureWarning, match="pass bands=True"):
+        old = ens.to_pandas()
+    assert old.equals(ens.to_pandas(bands=True))  # today's table, once warned
+    assert "vertical_force_1000Hz" not in ens.to_pandas(bands=False)
+    with pytest.warns(FutureWarning, match="to_csv"):
+        ens.to_csv(tmp_path / "a.csv")
+    ens.to_csv(tmp_path / "b.csv", bands=True)
+    assert (tmp_path / "a.csv").read_text() == (tmp_path / "b.csv").read_text()
+
+
+def test_sweep_plot_is_plot_percentiles(small_sweep, monkeypatch):
+    pytest.importorskip("matplotlib")
+    import matplotlib.pyplot as plt
+
+    monkeypatch.setattr(validation, "_warned", set())
+    with pytest.warns(DeprecationWarning, match="plot_percentiles"):
+        old = small_sweep.plot(["peak_vertical_force"])
+    new = small_sweep.plot_percentiles(["peak_vertical_force"])
+    assert len(old.axes) == len(new.axes) == 1
+    plt.close("all")
+    assert small_sweep.summary().startswith("sweep over offset (2 points, m), 3 realisations")

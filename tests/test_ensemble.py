@@ -291,7 +291,7 @@ def test_band_summaries_and_tables(kept, tmp_path):
     assert p.shape == (3, bands) and np.all(p[0] <= p[1]) and np.all(p[1] <= p[2])
     with pytest.raises(InputError, match="output"):
         kept.band_mean("wheel_vertical")
-    kept.to_csv(tmp_path / "s.csv")
+    kept.to_csv(tmp_path / "s.csv", bands=True)
     table = np.genfromtxt(tmp_path / "s.csv", delimiter=",", names=True)
     np.testing.assert_array_equal(table["peak_vertical_force"], kept.peak_vertical_force)
     kept.to_npz(tmp_path / "e.npz")
@@ -305,7 +305,7 @@ def test_band_summaries_and_tables(kept, tmp_path):
 
 def test_to_pandas(kept):
     pytest.importorskip("pandas")
-    frame = kept.to_pandas()
+    frame = kept.to_pandas(bands=True)
     assert len(frame) == kept.n and frame.index.name == "realisation"
     np.testing.assert_array_equal(frame["peak_vertical_force"], kept.peak_vertical_force)
     np.testing.assert_array_equal(

@@ -257,7 +257,7 @@ def test_plot(res):
     import matplotlib
 
     matplotlib.use("Agg")
-    fig = res.plot(["peak_vertical_force", "contact_loss_fraction"])
+    fig = res.plot_percentiles(["peak_vertical_force", "contact_loss_fraction"])
     lines = fig.axes[0].get_lines()
     assert len(lines) == 2  # one per load
     np.testing.assert_array_equal(

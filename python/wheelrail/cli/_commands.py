@@ -142,7 +142,7 @@ def _cmd_ensemble(args) -> int:
         **model_from_args(args),
     )
     os.makedirs(args.out, exist_ok=True)
-    res.to_csv(os.path.join(args.out, "statistics.csv"))
+    res.to_csv(os.path.join(args.out, "statistics.csv"), bands=True)
     res.to_npz(os.path.join(args.out, "ensemble.npz"))
     with open(os.path.join(args.out, "failed.csv"), "w", encoding="utf-8") as handle:
         handle.write("realisation,entropy,spawn_key,time_s,step,message\n")
@@ -290,7 +290,7 @@ def _cmd_sweep(args) -> int:
         matplotlib.use("Agg")
         import matplotlib.pyplot as plt
 
-        fig = res.plot()
+        fig = res.plot_percentiles()
         fig.savefig(os.path.join(args.out, "sweep.png"), dpi=110)
         plt.close(fig)
     print(text)

@@ -289,12 +289,31 @@ class EnsembleResult:
         realisations, shape (bands,)."""
         return np.mean(self._levels(output), axis=0)
 
+    def percentiles(self, statistic: str, q=(5, 50, 95)) -> np.ndarray:
+        """Percentiles ``q`` (%) of a statistic over the successful realisations, shape
+        ``(len(q),)`` (a scalar ``q`` gives a scalar); NaN if none completed.  The same
+        method as :meth:`wheelrail.SweepResult.percentiles` for one grid point.
+
+        Examples
+        --------
+        >>> import wheelrail as wr
+        >>> ens = wr.ensemble(4, seed=1, duration=0.02, settle=0.005)
+        >>> p = ens.percentiles("peak_vertical_force", (0, 100))
+        >>> bool(p[0] == ens.peak_vertical_force.min() and p[1] == ens.peak_vertical_force.max())
+        True
+        """
+        validation.one_of("statistic", statistic, STATISTICS)
+        x = np.asarray(getattr(self, statistic), dtype=float)[self.ok]
+        qa = np.atleast_1d(np.asarray(q, dtype=float))
+        out = np.percentile(x, qa) if x.size else np.full(qa.size, np.nan)
+        return out[0] if np.ndim(q) == 0 else out
+
     def band_percentiles(self, output: str = "vertical_force", q=(5, 50, 95)) -> np.ndarray:
         """Percentiles ``q`` (in %) of the band levels of ``output`` over the successful
         realisations, shape (len(q), bands) (a scalar ``q`` gives (bands,))."""
         return np.percentile(self._levels(output), q, axis=0)
 
-    def plot_percentiles(self, outputs=None, q=(5, 50, 95), *, ax=None):
+    def plot_percentiles(self, outputs=None, q=(5, 50, 95), *, ax=None) -> Any:
         """Plot the percentile bands of the band levels (Figure 11's presentation):
         :func:`wheelrail.plot.ensemble.band_percentiles_figure` of this result.
 
@@ -315,12 +334,15 @@ class EnsembleResult:
                     cols[f"{output}_{centre:g}Hz"] = levels[:, j]
         return cols
 
-    def to_pandas(self, bands: bool = True):
+    def to_pandas(self, bands: bool | None = None) -> Any:
         """The statistics as a pandas DataFrame, one row per realisation (index ``realisation``).
 
         Columns: the scalar statistics, ``failed``, and (``bands=True``) one column per output and
-        band named like ``vertical_force_1000Hz``. Needs pandas.
+        band named like ``vertical_force_1000Hz``. Give ``bands``: without it the band columns
+        are included with a FutureWarning, as before; the default becomes ``bands=False``, as
+        :meth:`wheelrail.SweepResult.to_pandas`. Needs pandas.
         """
+        bands = _bands_option("to_pandas", bands)
         try:
             import pandas as pd
         except ImportError as exc:  # pragma: no cover - depends on the environment
@@ -329,9 +351,10 @@ class EnsembleResult:
         frame.index.name = "realisation"
         return frame
 
-    def to_csv(self, path, bands: bool = True) -> None:
-        """Write the statistics table of :meth:`to_pandas` as CSV (no pandas needed)."""
-        cols = self._columns(bands)
+    def to_csv(self, path, bands: bool | None = None) -> None:
+        """Write the statistics table of :meth:`to_pandas` as CSV (no pandas needed; ``bands``
+        as there)."""
+        cols = self._columns(_bands_option("to_csv", bands))
         names = list(cols)
         with open(path, "w", encoding="utf-8", newline="\n") as handle:
             handle.write(",".join(["realisation"] + names) + "\n")
@@ -389,3 +412,17 @@ class EnsembleResult:
                 f"{dist(self.contact_loss_fraction, 1e-2, '%')}",
             ]
         )
+
+
+def _bands_option(method: str, bands: bool | None) -> bool:
+    """``bands=`` of the table methods: given, or today's True with a FutureWarning (the default
+    becomes False, the sweep's)."""
+    if bands is None:
+        validation.deprecated(
+            f"EnsembleResult.{method}.bands",
+            f"EnsembleResult.{method}() without bands= includes the band-level columns; the "
+            "default becomes bands=False (as SweepResult's): pass bands=True to keep them",
+            FutureWarning,
+        )
+        return True
+    return validation.boolean("bands", bands)

@@ -91,7 +91,7 @@ class Finding:
     Attributes
     ----------
     key : str
-        ``"a"`` ... ``"i"`` (issue 6).
+        ``"a"`` ... ``"i"`` (the README's findings table).
     title : str
         The finding in a few words.
     paper : str
@@ -427,7 +427,7 @@ def _finding_i(d: _Data):
 def evaluate_findings(
     results: dict[str, SimulationResult], *, settle: float = DEFAULT_SETTLE, spectra=None
 ) -> list[Finding]:
-    """Evaluate findings a-i of the paper (issue 6) from the simulated cases.
+    """Evaluate findings a-i of the paper from the simulated cases.
 
     Each finding is a small function in the registry :data:`FINDINGS`; its docstring is the
     definition (how it is measured and the PASS criterion), printed in every :class:`Finding`,

@@ -1,4 +1,4 @@
-"""Monte Carlo roughness ensembles: :func:`ensemble` and its :class:`EnsembleResult` (issue 7).
+"""Monte Carlo roughness ensembles: :func:`ensemble` and its :class:`EnsembleResult`.
 
 One realisation is the paper's simulation (section 5) under one random-phase roughness series:
 the line amplitudes of the spectrum are fixed

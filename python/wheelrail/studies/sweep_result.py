@@ -246,7 +246,60 @@ class SweepResult:
             out[:, some] = np.nanpercentile(x[some], qa, axis=-1)
         return out[0] if np.ndim(q) == 0 else out
 
-    def plot(self, statistics=None, q=(5, 50, 95)):
+    def band_percentiles(self, output: str = "vertical_force", q=(5, 50, 95)) -> np.ndarray:
+        """Percentiles ``q`` (%) of the band levels of ``output`` over the successful
+        realisations of each grid point, shape ``(len(q), *shape, bands)`` (a scalar ``q``:
+        ``(*shape, bands)``); NaN at a point where no realisation completed.  The same method as
+        :meth:`wheelrail.EnsembleResult.band_percentiles` at every point.
+
+        Examples
+        --------
+        >>> import wheelrail as wr
+        >>> res = wr.sweep({"offset": [0.0, 0.01]}, 2, seed=0, duration=0.02)
+        >>> res.band_percentiles("vertical_force", (5, 95)).shape[:2]
+        (2, 2)
+        """
+        validation.one_of("output", output, tuple(self.band_levels))
+        ok = self.statistics["ok"][..., None]
+        x = np.where(ok, self.band_levels[output], np.nan).astype(float)
+        qa = np.atleast_1d(np.asarray(q, dtype=float))
+        out = np.full((qa.size, *x.shape[:-2], x.shape[-1]), np.nan)
+        some = np.any(~np.isnan(x[..., 0]), axis=-1)  # (points where a realisation completed)
+        if np.any(some):
+            out[:, some] = np.nanpercentile(x[some], qa, axis=-2)
+        return out[0] if np.ndim(q) == 0 else out
+
+    def summary(self) -> str:
+        """A few lines: the grid, the realisations and failures, and the range over the grid of
+        the median peak vertical force and median contact-loss fraction.
+
+        Examples
+        --------
+        >>> import wheelrail as wr
+        >>> print(wr.sweep({"offset": [0.0, 0.01]}, 2, seed=0, duration=0.02).summary())
+        ... # doctest: +ELLIPSIS
+        sweep over offset (2 points, m), 2 realisations per point, 0 failed
+        ...
+        """
+        grid = ", ".join(
+            f"{k} ({len(v)} points{', ' + self._units[k] if self._units.get(k) else ''})"
+            for k, v in self.axes.items()
+        )
+        lines = [f"sweep over {grid}, {self.n} realisations per point, {len(self.failed)} failed"]
+        peak = self.percentiles("peak_vertical_force", 50)
+        loss = self.percentiles("contact_loss_fraction", 50)
+        if np.any(np.isfinite(peak)):
+            lines.append(
+                f"median peak f_v over the grid: {np.nanmin(peak) / 1e3:.1f} to "
+                f"{np.nanmax(peak) / 1e3:.1f} kN"
+            )
+            lines.append(
+                f"median contact-loss fraction: {100 * np.nanmin(loss):.2f} to "
+                f"{100 * np.nanmax(loss):.2f} %"
+            )
+        return "\n".join(lines)
+
+    def plot_percentiles(self, statistics=None, q=(5, 50, 95)) -> Any:
         """Each statistic against the first axis, a line per combination of the others:
         :func:`wheelrail.plot.sweep.sweep_figure` of this result.
 
@@ -257,6 +310,14 @@ class SweepResult:
         from ..plot.sweep import sweep_figure
 
         return sweep_figure(self, statistics, q)
+
+    def plot(self, statistics=None, q=(5, 50, 95)) -> Any:
+        """Deprecated spelling of :meth:`plot_percentiles` (the name every result's percentile
+        figure has)."""
+        validation.deprecated(
+            "SweepResult.plot", "SweepResult.plot() is deprecated: use plot_percentiles()"
+        )
+        return self.plot_percentiles(statistics, q)
 
 
 def _has_engine(name):

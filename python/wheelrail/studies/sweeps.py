@@ -1,4 +1,4 @@
-"""Parameter sweeps: :func:`sweep` and its :class:`SweepResult` (issue 15, part 2).
+"""Parameter sweeps: :func:`sweep` and its :class:`SweepResult`.
 
 A sweep is a grid of model parameters (the paper's own study is one: offset 10 and 30 mm, load 50
 and 100 kN, section 5) with ``n`` random roughness realisations at every grid point. Each grid

@@ -329,6 +329,11 @@ OLD_TOP_LEVEL: tuple[str, ...] = (
 )
 
 
+#: Names whose meaning was corrected where they stand (not moved): each warns on use and gives
+#: the value of its new name.
+CORRECTED = {("contact_filters", "CNOSSOS_AXLE_LOADS"): "CNOSSOS_WHEEL_LOADS"}
+
+
 def _fresh(monkeypatch, old: str) -> None:
     """Forget that ``wheelrail.<old>`` was imported or warned about (in this test only)."""
     monkeypatch.setattr(_compat, "_warned", set())
@@ -366,7 +371,15 @@ def test_an_old_module_warns_once_and_gives_the_new_objects(old, monkeypatch):
         assert importlib.import_module(f"wheelrail.{old}") is module
         assert getattr(wheelrail, old) is module
         for name in OLD_MODULES.get(old, ()):
+            if (old, name) in CORRECTED:
+                continue
             assert getattr(module, name) is _new_home(old, name), name
+    for name in OLD_MODULES.get(old, ()):
+        if (old, name) in CORRECTED:
+            monkeypatch.setattr(wheelrail._validation, "_warned", set())
+            with pytest.warns(DeprecationWarning, match=CORRECTED[old, name]):
+                value = getattr(module, name)
+            assert value is _new_home(old, CORRECTED[old, name])
 
 
 @pytest.mark.parametrize("old", sorted(_compat.MOVED))

@@ -25,7 +25,7 @@ cf_module = importlib.import_module("wheelrail.excitation.contact_filters")
 # A selection of the CNOSSOS-EU contact filter table (Directive (EU) 2015/996, Appendix G, as
 # amended by Delegated Directive (EU) 2021/1226), typed in by hand from the NoiseModelling
 # project's machine-readable copy (RailwayCnossosEU_2020.json, "ContactFilter"), the only copy
-# reachable here: {(axle load kN, wheel diameter mm): {wavelength mm: A_3 dB}}.
+# reachable here: {(wheel load kN, wheel diameter mm): {wavelength mm: A_3 dB}}.
 PRINTED = {
     (50, 360): {100: 0.0, 80: -0.1, 40: -0.6, 20: -3.2, 10: -12.2, 5: -17.8, 2: -24.0, 0.8: -27.8},
     (50, 680): {125: 0.0, 100: -0.1, 40: -1.2, 25: -4.1, 10: -17.2, 4: -22.3, 0.8: -29.6},
@@ -52,9 +52,9 @@ def test_shipped_table_has_35_bands_from_2_m_to_0_8_mm_and_five_columns():
 
 @pytest.mark.parametrize("key", sorted(PRINTED))
 def test_shipped_values_reproduce_the_printed_table(key):
-    axle_kn, diameter_mm = key
+    load_kn, diameter_mm = key
     wl, cols = cnossos_table()
-    column = cols[(axle_kn * 1e3, diameter_mm * 1e-3)]
+    column = cols[(load_kn * 1e3, diameter_mm * 1e-3)]
     for label, value in PRINTED[key].items():
         i = int(np.argmin(np.abs(wl - label * 1e-3)))
         assert column[i] == value, (key, label)  # to the printed 0.1 dB, exactly
@@ -62,12 +62,12 @@ def test_shipped_values_reproduce_the_printed_table(key):
 
 @pytest.mark.parametrize("key", sorted(PRINTED))
 def test_contact_filter_returns_the_table_at_its_points(key):
-    axle_kn, diameter_mm = key
+    load_kn, diameter_mm = key
     labels = list(PRINTED[key])
-    # load is the WHEEL load: the table's axle load is shared by two wheels
+    # load is the wheel load W, and the table's columns are wheel loads
     got = contact_filter(
         [exact(v) for v in labels],
-        load=axle_kn * 1e3 / 2,
+        load=load_kn * 1e3,
         wheel_radius=diameter_mm * 1e-3 / 2,
         method="cnossos",
     )
@@ -77,18 +77,18 @@ def test_contact_filter_returns_the_table_at_its_points(key):
 def test_interpolation_between_loads_and_diameters_lies_between_the_columns():
     wl, cols = cnossos_table()
     centres = np.array([exact(v * 1e3) for v in wl])
-    mid_load = contact_filter(centres, load=math.sqrt(50e3 * 100e3) / 2, method="cnossos")
+    mid_load = contact_filter(centres, load=math.sqrt(50e3 * 100e3), method="cnossos")
     lo, hi = cols[(100e3, 0.92)], cols[(50e3, 0.92)]
     assert np.all((mid_load >= lo - 1e-12) & (mid_load <= hi + 1e-12))
     # halfway in log(load) is the mean of the two columns
     np.testing.assert_allclose(mid_load, 0.5 * (lo + hi), atol=1e-12)
-    mid_d = contact_filter(centres, load=25e3, wheel_radius=0.25, method="cnossos")  # 500 mm
+    mid_d = contact_filter(centres, load=50e3, wheel_radius=0.25, method="cnossos")  # 500 mm
     u = (0.5 - 0.36) / (0.68 - 0.36)
     np.testing.assert_allclose(
         mid_d, (1 - u) * cols[(50e3, 0.36)] + u * cols[(50e3, 0.68)], atol=1e-12
     )
     # off both lines: the two increments add about (50 kN, 920 mm)
-    both = contact_filter(centres, load=50e3, wheel_radius=0.34, method="cnossos")
+    both = contact_filter(centres, load=100e3, wheel_radius=0.34, method="cnossos")
     expected = cols[(100e3, 0.92)] + cols[(50e3, 0.68)] - cols[(50e3, 0.92)]
     np.testing.assert_allclose(both, np.minimum(expected, 0.0), atol=1e-12)
 
@@ -104,8 +104,8 @@ def test_long_wavelengths_pass_and_interpolation_in_log_wavelength():
 @pytest.mark.parametrize(
     "kwargs, name",
     [
-        ({"load": 100e3}, "load"),  # axle load 200 kN: beyond the table
-        ({"load": 10e3}, "load"),  # axle 20 kN
+        ({"load": 200e3}, "load"),  # beyond the table's 100 kN
+        ({"load": 20e3}, "load"),  # below its 25 kN
         ({"load": 25e3, "wheel_radius": 0.5}, "wheel_radius"),  # 1000 mm
         ({"load": 25e3, "wheel_radius": 0.15}, "wheel_radius"),
         ({"load": float("nan")}, "load"),
@@ -202,9 +202,46 @@ def test_hertz_filter_limits():
     np.testing.assert_allclose(got, 10 * np.log10(0.75 / ka**2), atol=0.5)
 
 
+def test_the_table_is_read_at_the_wheel_load():
+    # W = 100 kN (the paper's own load) gives the table's 100 kN column and 50 kN its 50 kN
+    # column, at a 920 mm wheel, band centre by band centre (to rounding of the interpolation)
+    wl, cols = cnossos_table()
+    centres = np.array([exact(v * 1e3) for v in wl])
+    for load in (50e3, 100e3):
+        got = contact_filter(centres, load=load, wheel_radius=0.46, method="cnossos")
+        np.testing.assert_allclose(got, cols[(load, 0.92)], rtol=0, atol=1e-12)
+
+
+def test_the_hertz_filter_agrees_better_with_the_table_read_at_the_wheel_load():
+    # The evidence for reading the columns as wheel loads, from physics independent of the
+    # table: each 920 mm column L against Remington's Hertz-ellipse filter at the wheel load it
+    # would mean, W = L (a wheel load) or W = L/2 (an axle load shared by two wheels), rms over
+    # the 4-60 mm bands where both attenuate.  Measured: 3.7-3.8 dB against 5.7-5.8 dB.
+    wl, cols = cnossos_table()
+    band = (wl >= 4e-3 * 0.99) & (wl <= 60e-3 * 1.01)
+    centres = np.array([exact(v * 1e3) for v in wl[band]])
+    as_wheel, as_axle = [], []
+    for column in (25e3, 50e3, 100e3):
+        table = cols[(column, 0.92)][band]
+        as_wheel.append(contact_filter(centres, load=column, method="hertz") - table)
+        as_axle.append(contact_filter(centres, load=column / 2, method="hertz") - table)
+    rms_wheel = float(np.sqrt(np.mean(np.square(as_wheel))))
+    rms_axle = float(np.sqrt(np.mean(np.square(as_axle))))
+    assert rms_wheel < rms_axle, (rms_wheel, rms_axle)
+
+
+def test_the_earlier_axle_load_name_warns_and_gives_the_wheel_loads(monkeypatch):
+    from wheelrail import _validation
+
+    monkeypatch.setattr(_validation, "_warned", set())
+    with pytest.warns(DeprecationWarning, match="CNOSSOS_WHEEL_LOADS"):
+        loads = cf_module.CNOSSOS_AXLE_LOADS
+    assert loads == cf_module.CNOSSOS_WHEEL_LOADS == (25e3, 50e3, 100e3)
+
+
 def test_hertz_and_cnossos_both_cut_off_at_centimetre_wavelengths():
     # Not a test of either against the other (they differ: docs/impacts.md); a check that both
-    # pass long waves and attenuate by more than 10 dB at 5 mm for a 920 mm wheel at 50 kN axle.
+    # pass long waves and attenuate by more than 10 dB at 5 mm for a 920 mm wheel at 25 kN.
     for method in ("cnossos", "hertz"):
         long, short = contact_filter([0.5, 0.005], load=25e3, method=method)
         assert long > -0.5 and short < -10.0, method

@@ -7,14 +7,16 @@ wavelength.  Two filters:
 * ``method="cnossos"`` -- the table of the EU common noise assessment method CNOSSOS-EU (Commission
   Directive (EU) 2015/996, Annex, Appendix G, as amended by Commission Delegated Directive (EU)
   2021/1226): A_3 in one-third-octave wavelength bands 2000 mm ... 0.8 mm for wheel diameters 360,
-  680 and 920 mm and **axle** loads 25, 50 and 100 kN.  Shipped in
+  680 and 920 mm and **wheel** loads 25, 50 and 100 kN.  Shipped in
   ``wheelrail/data/cnossos_contact_filter.csv`` with its provenance.
 * ``method="hertz"`` -- the analytic filter of the Hertz contact ellipse for roughness incoherent
   across the patch width (Remington 1987), with the semi-axis along the rail from Hertz theory.
 
-``load`` is always the **wheel** load W (N), the ``load`` of :func:`wheelrail.simulate`; the
-CNOSSOS columns are looked up at the axle load 2W.  Details, formulas and a comparison of the two:
-``docs/impacts.md``.
+``load`` is always the **wheel** load W (N), the ``load`` of :func:`wheelrail.simulate`, and the
+CNOSSOS columns are read at W: the machine-readable copy of the table labels its columns "Wheel
+load 25/50/100 kN", and the analytic Hertz filter agrees with the table read at W (3.7 dB rms over
+4-60 mm) better than read at W/2 (5.5 dB; tested).  Details, formulas and a comparison of the
+two: ``docs/impacts.md``.
 """
 
 from __future__ import annotations
@@ -31,8 +33,8 @@ from .. import _validation as validation
 from ..paper import CONTACT
 
 __all__ = [
-    "CNOSSOS_AXLE_LOADS",
     "CNOSSOS_DIAMETERS",
+    "CNOSSOS_WHEEL_LOADS",
     "cnossos_table",
     "contact_filter",
     "hertz_semi_axes",
@@ -41,8 +43,8 @@ __all__ = [
 METHODS = ("cnossos", "hertz")
 
 
-#: Axle loads of the CNOSSOS table, N, at the 920 mm wheel.
-CNOSSOS_AXLE_LOADS = (25e3, 50e3, 100e3)
+#: Wheel loads of the CNOSSOS table, N, at the 920 mm wheel.
+CNOSSOS_WHEEL_LOADS = (25e3, 50e3, 100e3)
 
 
 #: Wheel diameters of the CNOSSOS table, m, at the 50 kN axle load.
@@ -64,16 +66,16 @@ _positive = validation.positive
 
 
 def cnossos_rows() -> tuple[np.ndarray, dict[tuple[float, float], np.ndarray]]:
-    """(wavelengths m (descending), {(axle load N, diameter m): levels dB})."""
+    """(wavelengths m (descending), {(wheel load N, diameter m): levels dB})."""
     text = resources.files("wheelrail").joinpath("data").joinpath("cnossos_contact_filter.csv")
     rows = [line for line in text.read_text("utf-8").splitlines() if not line.startswith("#")]
     header = rows[0].split(",")
     data = np.array([[float(v) for v in r.split(",")] for r in rows[1:]])
     columns = {}
     for j, name in enumerate(header[1:], start=1):
-        # axle50kN_d360mm
-        axle, diameter = name.split("_")
-        key = (float(axle[4:-2]) * 1e3, float(diameter[1:-2]) * 1e-3)
+        # wheel50kN_d360mm
+        wheel, diameter = name.split("_")
+        key = (float(wheel[5:-2]) * 1e3, float(diameter[1:-2]) * 1e-3)
         columns[key] = data[:, j]
     return data[:, 0] * 1e-3, columns
 
@@ -86,7 +88,7 @@ def cnossos_table() -> tuple[np.ndarray, dict[tuple[float, float], np.ndarray]]:
     wavelengths : numpy.ndarray
         Nominal band centre wavelengths, m, from 2 m down to 0.8 mm.
     columns : dict
-        ``{(axle_load_N, wheel_diameter_m): A_3 levels in dB}``, one array per tabulated column.
+        ``{(wheel_load_N, wheel_diameter_m): A_3 levels in dB}``, one array per tabulated column.
 
     Examples
     --------
@@ -104,15 +106,13 @@ def _exact_centre(nominal):
 
 
 def _cnossos(wavelengths, load, wheel_radius):
-    axle = 2.0 * load
     diameter = 2.0 * wheel_radius
-    lo_l, hi_l = CNOSSOS_AXLE_LOADS[0], CNOSSOS_AXLE_LOADS[-1]
-    if not (lo_l * (1 - _EDGE) <= axle <= hi_l * (1 + _EDGE)):
+    lo_l, hi_l = CNOSSOS_WHEEL_LOADS[0], CNOSSOS_WHEEL_LOADS[-1]
+    if not (lo_l * (1 - _EDGE) <= load <= hi_l * (1 + _EDGE)):
         raise validation.error(
             "load",
-            f"the CNOSSOS table covers axle loads 25-100 kN, i.e. wheel loads "
-            f"W = 12.5-50 kN; got W = {load!r} N (axle load {axle / 1e3:g} kN); "
-            "use method='hertz' outside it",
+            f"the CNOSSOS table covers wheel loads W = 25-100 kN; got W = {load!r} N "
+            f"({load / 1e3:g} kN); use method='hertz' outside it",
         )
     lo_d, hi_d = CNOSSOS_DIAMETERS[0], CNOSSOS_DIAMETERS[-1]
     if not (lo_d * (1 - _EDGE) <= diameter <= hi_d * (1 + _EDGE)):
@@ -121,7 +121,7 @@ def _cnossos(wavelengths, load, wheel_radius):
             f"the CNOSSOS table covers wheel diameters 360-920 mm; got a radius of "
             f"{wheel_radius!r} m (diameter {diameter * 1e3:g} mm); use method='hertz' outside it",
         )
-    axle = min(max(axle, lo_l), hi_l)
+    wheel_load = min(max(load, lo_l), hi_l)
     diameter = min(max(diameter, lo_d), hi_d)
     nominal, cols = cnossos_rows()
     centres = _exact_centre(nominal)
@@ -140,15 +140,15 @@ def _cnossos(wavelengths, load, wheel_radius):
             np.log10(wavelengths), np.log10(centres[::-1]), cols[key][::-1]
         )  # constant beyond the band centres at both ends (0 dB at the long end)
 
-    # Along the load line (920 mm): linear in log(axle load); along the diameter line (50 kN):
+    # Along the load line (920 mm): linear in log(wheel load); along the diameter line (50 kN):
     # linear in diameter.  Elsewhere in the box, the two increments add about the common column
     # (50 kN, 920 mm), which is exact on both tabulated lines.
-    logs = np.log10(CNOSSOS_AXLE_LOADS)
-    la = math.log10(axle)
+    logs = np.log10(CNOSSOS_WHEEL_LOADS)
+    la = math.log10(wheel_load)
     k = 0 if la <= logs[1] else 1
     t = (la - logs[k]) / (logs[k + 1] - logs[k])
-    by_load = (1 - t) * column_at((CNOSSOS_AXLE_LOADS[k], 0.92)) + t * column_at(
-        (CNOSSOS_AXLE_LOADS[k + 1], 0.92)
+    by_load = (1 - t) * column_at((CNOSSOS_WHEEL_LOADS[k], 0.92)) + t * column_at(
+        (CNOSSOS_WHEEL_LOADS[k + 1], 0.92)
     )
     m = 0 if diameter <= CNOSSOS_DIAMETERS[1] else 1
     u = (diameter - CNOSSOS_DIAMETERS[m]) / (CNOSSOS_DIAMETERS[m + 1] - CNOSSOS_DIAMETERS[m])
@@ -281,14 +281,14 @@ def contact_filter(
     wavelengths : array_like or float
         Roughness wavelengths, m (positive).
     load : float
-        W, the static **wheel** load, N (the ``load`` of :func:`wheelrail.simulate`).  The CNOSSOS
-        table is by axle load: it is read at 2W.
+        W, the static **wheel** load, N (the ``load`` of :func:`wheelrail.simulate`), at which
+        the CNOSSOS table is read (its columns are wheel loads).
     wheel_radius : float
         R, the wheel radius, m (default 0.46); CNOSSOS reads the diameter 2R.
     method : {"cnossos", "hertz"}
-        ``"cnossos"``: the CNOSSOS-EU table (axle loads 25-100 kN, diameters 360-920 mm), read at
+        ``"cnossos"``: the CNOSSOS-EU table (wheel loads 25-100 kN, diameters 360-920 mm), read at
         the band centres and interpolated linearly in log wavelength; between tabulated loads
-        linearly in log(load) at 920 mm, between diameters linearly in diameter at 50 kN axle
+        linearly in log(load) at 920 mm, between diameters linearly in diameter at 50 kN wheel
         load, and elsewhere in that box the two increments added about the (50 kN, 920 mm) column
         (exact on both tabulated lines); 0 dB beyond 2 m; an error outside the table.
         ``"hertz"``: Remington's filter for roughness incoherent across the width of the Hertz
@@ -305,12 +305,12 @@ def contact_filter(
     ------
     InputError
         If a wavelength is not finite and positive, ``load`` or a radius is not finite and
-        positive, ``method`` is unknown, or (``"cnossos"``) the axle load 2W, the diameter 2R or a
+        positive, ``method`` is unknown, or (``"cnossos"``) the wheel load W, the diameter 2R or a
         wavelength lies outside the table.
 
     Examples
     --------
-    >>> round(float(contact_filter(0.04, load=50e3, method="cnossos")), 1)   # axle 100 kN, 920 mm
+    >>> round(float(contact_filter(0.04, load=100e3, method="cnossos")), 1)  # W = 100 kN, 920 mm
     -3.2
     >>> bool(contact_filter(1.0, load=100e3, method="hertz") > -0.01)        # long waves pass
     True
@@ -339,3 +339,15 @@ def contact_filter(
         out = np.minimum(_hertz(wl.ravel(), a), 0.0)
     out = out.reshape(wl.shape)
     return float(out[0]) if scalar else out
+
+
+def __getattr__(name: str) -> Any:
+    # The table's loads were once named axle loads; they are the wheel loads W.
+    if name == "CNOSSOS_AXLE_LOADS":
+        validation.deprecated(
+            "contact_filters.CNOSSOS_AXLE_LOADS",
+            "CNOSSOS_AXLE_LOADS is deprecated: the CNOSSOS table's loads are wheel loads, "
+            "CNOSSOS_WHEEL_LOADS (the same numbers)",
+        )
+        return CNOSSOS_WHEEL_LOADS
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

@@ -319,7 +319,7 @@ class RoughnessSpectrum:
         Parameters
         ----------
         load : float
-            W, the static **wheel** load, N (CNOSSOS reads its table at the axle load 2W).
+            W, the static **wheel** load, N (CNOSSOS reads its table at W).
         wheel_radius : float
             R, m (default 0.46).
         method : {"cnossos", "hertz"}

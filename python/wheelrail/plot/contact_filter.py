@@ -7,14 +7,14 @@ from typing import Any
 
 import numpy as np
 
-from ..excitation.contact_filters import CNOSSOS_AXLE_LOADS, cnossos_rows, contact_filter
+from ..excitation.contact_filters import CNOSSOS_WHEEL_LOADS, cnossos_rows, contact_filter
 
 __all__ = ["plot_filters"]
 
 
 def plot_filters(ax=None) -> Any:
     """The CNOSSOS-EU columns for the 920 mm wheel against the Hertz filter at the same wheel
-    loads (axle load / 2).  Returns the figure (needs matplotlib).
+    wheel loads.  Returns the figure (needs matplotlib).
 
     Examples
     --------
@@ -31,12 +31,12 @@ def plot_filters(ax=None) -> Any:
         fig = ax.figure
     wl, cols = cnossos_rows()
     fine = np.logspace(math.log10(0.8e-3), math.log10(0.5), 300)
-    for i, axle in enumerate(CNOSSOS_AXLE_LOADS):
+    for i, load in enumerate(CNOSSOS_WHEEL_LOADS):
         colour = f"C{i}"
-        ax.semilogx(wl * 1e3, cols[(axle, 0.92)], "o-", color=colour, ms=3,
-                    label=f"CNOSSOS, axle {axle / 1e3:g} kN, 920 mm")  # fmt: skip
-        ax.semilogx(fine * 1e3, contact_filter(fine, load=axle / 2, method="hertz"), "--",
-                    color=colour, label=f"Hertz (Remington), W = {axle / 2e3:g} kN")  # fmt: skip
+        ax.semilogx(wl * 1e3, cols[(load, 0.92)], "o-", color=colour, ms=3,
+                    label=f"CNOSSOS, W = {load / 1e3:g} kN, 920 mm")  # fmt: skip
+        ax.semilogx(fine * 1e3, contact_filter(fine, load=load, method="hertz"), "--",
+                    color=colour, label=f"Hertz (Remington), W = {load / 1e3:g} kN")  # fmt: skip
     ax.set_xlim(0.8, 500)
     ax.invert_xaxis()
     ax.set_xlabel("wavelength, mm")

@@ -108,7 +108,8 @@ def test_ensemble_realisations_are_their_scalar_simulations():
     # mass some realisations of seed 1 diverge (tests/test_ensemble.py's FRAGILE case), and their
     # errors are simulate()'s.
     kw = {"duration": DURATION, "settle": SETTLE * DT, "progress": False, "seed": 1}
-    ens = ensemble(12, workers=2, contact=Contact(small_mass=0.4), **kw)
+    with pytest.warns(RuntimeWarning, match=r"^ensemble: \d+ of 12 realisations failed"):
+        ens = ensemble(12, workers=2, contact=Contact(small_mass=0.4), **kw)
     assert 0 < ens.ok.sum() < 12
     for i in range(12):
         if ens.ok[i]:

@@ -29,6 +29,12 @@ SHORT = {"duration": 0.02, "settle": 0.005, "progress": False}
 FRAGILE = {"contact": Contact(small_mass=0.4), "seed": 1, **SHORT}
 
 
+def _fragile(*args, **kwargs):
+    """``ensemble(*args, **FRAGILE, **kwargs)``, whose failures are reported by a warning."""
+    with pytest.warns(RuntimeWarning, match=r"^ensemble: \d+ of \d+ realisations failed"):
+        return ensemble(*args, **FRAGILE, **kwargs)
+
+
 def assert_same(a, b):
     """Bit-identical ensembles (NaN where failed, in the same places)."""
     for name in STATISTICS:
@@ -49,7 +55,7 @@ def assert_same(a, b):
 @pytest.fixture(scope="module")
 def fragile():
     """8 realisations of which some diverge, one worker, 3 per chunk."""
-    return ensemble(8, workers=1, chunk=3, keep=("vertical_force",), **FRAGILE)
+    return _fragile(8, workers=1, chunk=3, keep=("vertical_force",))
 
 
 # ----------------------------------------------------------------------------- reproducibility
@@ -74,9 +80,9 @@ def test_some_realisations_fail_and_the_others_complete(fragile):
 
 
 def test_workers_and_chunks_do_not_change_a_bit(fragile):
-    two = ensemble(8, workers=2, chunk=5, keep=("vertical_force",), **FRAGILE)
+    two = _fragile(8, workers=2, chunk=5, keep=("vertical_force",))
     assert_same(fragile, two)
-    one_chunk = ensemble(8, workers=2, keep=("vertical_force",), **FRAGILE)
+    one_chunk = _fragile(8, workers=2, keep=("vertical_force",))
     assert_same(fragile, one_chunk)
 
 
@@ -89,7 +95,7 @@ def test_a_realisation_does_not_depend_on_n():
 
 def test_process_pool_executor_is_bit_identical(fragile):
     with ProcessPoolExecutor(max_workers=2) as pool:
-        res = ensemble(8, executor=pool, chunk=2, keep=("vertical_force",), **FRAGILE)
+        res = _fragile(8, executor=pool, chunk=2, keep=("vertical_force",))
     assert_same(fragile, res)
 
 
@@ -100,7 +106,7 @@ def test_dask_local_cluster_is_bit_identical(fragile):
     ) as cluster:
         with distributed.Client(cluster) as client:
             executor = client.get_executor()
-            res = ensemble(8, executor=executor, chunk=3, keep=("vertical_force",), **FRAGILE)
+            res = _fragile(8, executor=executor, chunk=3, keep=("vertical_force",))
     assert_same(fragile, res)
 
 
@@ -231,6 +237,9 @@ def test_default_settle_is_shared():
         assert res.peak_vertical_force == ens.peak_vertical_force[i]
 
 
+# (Some realisations diverge at this coarse dt: the roughness of each is still the ensemble's,
+# which is the point here, not its run.)
+@pytest.mark.filterwarnings("ignore:ensemble. .* realisations failed:RuntimeWarning")
 def test_roughness_is_generate_to_fft_rounding():
     # Longer than one 0.2 s period, so the tiling is checked too; dt = 5 us keeps it cheap.
     ens = ensemble(2, seed=9, duration=0.25, dt=5e-6, settle=0.01, progress=False)

@@ -47,10 +47,11 @@ def test_divergence_carries_time_and_step():
 
 def test_ensemble_failures_carry_the_realisation():
     # FRAGILE of test_ensemble: a 0.4 kg small mass makes some realisations diverge.
-    ens = wr.ensemble(
-        6, seed=1, duration=0.02, settle=0.005, progress=False, chunk=2, workers=1,
-        contact=Contact(small_mass=0.4),
-    )  # fmt: skip
+    with pytest.warns(RuntimeWarning, match="realisations failed"):
+        ens = wr.ensemble(
+            6, seed=1, duration=0.02, settle=0.005, progress=False, chunk=2, workers=1,
+            contact=Contact(small_mass=0.4),
+        )  # fmt: skip
     assert ens.failed
     for f in ens.failed:
         assert isinstance(f.error, SimulationError)

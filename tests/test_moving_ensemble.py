@@ -130,8 +130,9 @@ def test_a_runaway_realisation_is_a_failed_realisation(moving_track):
     # (tests/test_ensemble.py's FRAGILE case): starting above a sleeper with seed 1,
     # realisations 1-6 of 8 diverge and 0 and 7 complete (measured; the test checks the mix).
     contact = Contact(small_mass=0.4)
-    res = ensemble(8, seed=1, track=moving_track, position=0.0, contact=contact, workers=2,
-                   chunk=3, **SHORT)  # fmt: skip
+    with pytest.warns(RuntimeWarning, match=r"^ensemble: 6 of 8 realisations failed"):
+        res = ensemble(8, seed=1, track=moving_track, position=0.0, contact=contact, workers=2,
+                       chunk=3, **SHORT)  # fmt: skip
     failed = [f.index for f in res.failed]
     assert 0 < len(failed) < res.n, failed
     np.testing.assert_array_equal(np.flatnonzero(~res.ok), failed)

@@ -166,7 +166,16 @@ def test_every_parameter_has_a_unit_and_every_field_is_sweepable():
 def test_failures_are_reported_with_their_grid_point():
     # contact.small_mass = 0.4 kg: realisations 1, 2, 3, 4 and 6 of seed 1 diverge
     # (tests/test_ensemble.py FRAGILE); 1 kg completes.
-    res = sweep({"contact.small_mass": [0.4, 1.0]}, 4, seed=1, streams="common", **SHORT)
+    # reported once, by the sweep, naming the first failure's grid point and seed
+    with pytest.warns(RuntimeWarning) as record:
+        res = sweep({"contact.small_mass": [0.4, 1.0]}, 4, seed=1, streams="common", **SHORT)
+    assert len(record) == 1
+    message = str(record[0].message)
+    assert message.startswith(f"sweep: {len(res.failed)} of 8 realisations failed")
+    first = res.failed[0]
+    assert f"realisation {first.realisation.index} at contact.small_mass=0.4" in message
+    assert f"spawn_key=({first.realisation.index},)" in message
+    assert record[0].filename == __file__  # at the caller's line
     ok = res.statistics["ok"]
     assert not ok[0].all() and ok[1].all()
     assert {f.point["contact.small_mass"] for f in res.failed} == {0.4}
@@ -432,12 +441,14 @@ def test_exported():
     assert "sweep" in wheelrail.__all__ and "SweepResult" in wheelrail.__all__
 
 
-def test_a_point_where_every_realisation_fails_has_nan_percentiles_without_a_warning(tmp_path):
+def test_a_point_where_every_realisation_fails_has_nan_percentiles_without_numpy_warnings(tmp_path):
     # contact.small_mass = 0.3 kg passes the dt check at the static equilibrium but leaves the
     # RK4 region when f_v grows (measured: all three realisations diverge); the percentiles of
-    # that point are NaN, those of the other point are the numpy ones, and no RuntimeWarning
-    # ("All-NaN slice") escapes (the suite turns warnings into errors).
-    res = sweep({"contact.small_mass": [1.0, 0.3]}, 3, seed=0, **SHORT)
+    # that point are NaN, those of the other point are the numpy ones, and no numpy
+    # RuntimeWarning ("All-NaN slice") escapes: the one warning is the sweep's own report.
+    with pytest.warns(RuntimeWarning) as record:
+        res = sweep({"contact.small_mass": [1.0, 0.3]}, 3, seed=0, **SHORT)
+    assert [str(w.message)[:35] for w in record] == ["sweep: 3 of 6 realisations failed ("]
     ok = res.statistics["ok"]
     assert ok[0].all() and not ok[1].any()
     p = res.percentiles("peak_vertical_force")
@@ -448,9 +459,10 @@ def test_a_point_where_every_realisation_fails_has_nan_percentiles_without_a_war
     # and the CLI's summary says so rather than crashing
     from wheelrail.cli import main
 
-    code = main(
-        ["sweep", "--grid", "contact.small_mass=0.3,0.3001", "-n", "2", "--duration", "0.02",
-         "--out", str(tmp_path), "--no-figures"]
-    )  # fmt: skip
+    with pytest.warns(RuntimeWarning, match="^sweep: 4 of 4 realisations failed"):
+        code = main(
+            ["sweep", "--grid", "contact.small_mass=0.3,0.3001", "-n", "2", "--duration", "0.02",
+             "--out", str(tmp_path), "--no-figures"]
+        )  # fmt: skip
     assert code == 0
     assert "no realisation completed" in (tmp_path / "summary.txt").read_text()

@@ -31,7 +31,7 @@ ENTRY_POINTS = {
     "stable_time_step": lambda **kw: wr.stable_time_step(**kw),
     "linear.transfer_functions": lambda **kw: linear.transfer_functions(F, **kw),
     "linear.state_space": lambda **kw: linear.state_space(**kw),
-    "ensemble": lambda **kw: wr.ensemble(2, **SHORT, **kw),
+    "ensemble": lambda **kw: _accepting_failures(lambda: wr.ensemble(2, **SHORT, **kw)),
 }
 
 #: Bad model options and the one message each must give (whatever the entry point).
@@ -175,6 +175,14 @@ PARAMETER_SETS = [
     {"load": 0.0},
     {"speed": -1.0},
 ]
+
+
+def _accepting_failures(run):
+    """``run()`` with the ensemble's report of failed realisations silenced: an accepted model
+    may still diverge (a 1 kN wheel on this roughness does), which is not the verdict here."""
+    with warnings.catch_warnings():
+        warnings.filterwarnings("ignore", "ensemble: .* realisations failed", RuntimeWarning)
+        return run()
 
 
 def _outcome(call):

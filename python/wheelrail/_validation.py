@@ -99,13 +99,23 @@ def _fail(parameter: str, reason: str) -> InputError:
 
 def _warn(message: str) -> None:
     """A ``UserWarning`` attributed to the caller's line (the first frame outside the package)."""
-    package = os.path.dirname(os.path.abspath(__file__)) + os.sep  # and its subpackages
-    level = 2  # stacklevel 1 is the warn() call below, 2 its caller (the check that warns)
-    frame: FrameType | None = sys._getframe(1)
-    while frame is not None and os.path.abspath(frame.f_code.co_filename).startswith(package):
-        level += 1
-        frame = frame.f_back
-    warnings.warn(message, UserWarning, stacklevel=level)
+    warnings.warn(message, UserWarning, stacklevel=_caller_level())
+
+
+def warn(message: str, category: type[Warning] = UserWarning) -> None:
+    """A warning attributed to the caller's line: the first frame outside the package, where
+    the user called the function that warns.
+
+    Examples
+    --------
+    >>> import warnings
+    >>> with warnings.catch_warnings(record=True) as caught:
+    ...     warnings.simplefilter("always")
+    ...     warn("2 of 9 realisations failed", RuntimeWarning)
+    >>> caught[0].category.__name__, str(caught[0].message)
+    ('RuntimeWarning', '2 of 9 realisations failed')
+    """
+    warnings.warn(message, category, stacklevel=_caller_level())
 
 
 #: The deprecations already reported (each warns once per process; see :func:`deprecated`).

@@ -23,6 +23,7 @@ series (``keep=`` keeps chosen ones).
 
 from __future__ import annotations
 
+import contextvars
 import math
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
@@ -201,6 +202,26 @@ def _run_moving(job: _Job, phases: np.ndarray, first: int, threads: int) -> dict
     }
 
 
+#: Set (in its own threads) by a caller that reports the failures of the ensembles it runs
+#: itself, once: :func:`wheelrail.sweep`.
+QUIET_FAILURES: contextvars.ContextVar[bool] = contextvars.ContextVar(
+    "wheelrail_quiet_failures", default=False
+)
+
+
+def failures_message(what: str, failed, total: int, where: str = "") -> str:
+    """The warning that realisations failed: how many, and the first with its seed and why."""
+    first = failed[0]
+    realisation = first.realisation if hasattr(first, "realisation") else first
+    seed = realisation.seed
+    return (
+        f"{what}: {len(failed)} of {total} realisations failed (their statistics are NaN; "
+        f".failed lists each); the first, realisation {realisation.index}{where} (seed "
+        f"SeedSequence(entropy={seed.entropy}, spawn_key={tuple(seed.spawn_key)})): "
+        f"{realisation.message}"
+    )
+
+
 def _line_layout(spectrum, dt, speed):
     """Period length and line amplitudes exactly as
     :func:`wheelrail.excitation.synthesis.generate` (its own layout)."""
@@ -309,6 +330,11 @@ def ensemble(
         A realisation that diverges does not raise: it is listed in ``result.failed`` with its
         index and seed, and the others complete.
 
+    Warns
+    -----
+    RuntimeWarning
+        When any realisation failed: how many, and the first with its index, seed and message.
+
     Notes
     -----
     Band levels are those of ``wheelrail.third_octave(x[band_start:], dt, window=...)`` (the
@@ -370,7 +396,7 @@ def ensemble(
     out = _Outcome(n, seed, bands.size, samples, keep, bar)
     chunks = [(job, s, min(s + chunk, n), workers) for s in range(0, n, chunk)]
     gather(executor, _run_chunk, chunks, lambda result: out.merge(*result))
-    return EnsembleResult(
+    result = EnsembleResult(
         n=n,
         seed=seed,
         **out.results(),
@@ -393,6 +419,9 @@ def ensemble(
         position=None if discrete is None else float(position),
         moving=moving,
     )
+    if result.failed and not QUIET_FAILURES.get():
+        validation.warn(failures_message("ensemble", result.failed, n), RuntimeWarning)
+    return result
 
 
 def _layout(

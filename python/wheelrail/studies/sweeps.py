@@ -59,7 +59,7 @@ from ..track.model import TrackModel
 from ..track.moving import MOVING_FMAX, contact_path
 from ..wheel.parameters import Wheel
 from .ensemble_result import STATISTICS, EnsembleResult, FailedRealisation
-from .montecarlo import ensemble
+from .montecarlo import QUIET_FAILURES, ensemble, failures_message
 from .sweep_result import SweepResult
 
 __all__ = ["PARAMETERS", "parse_axis", "point_seed", "STATISTIC_UNITS", "sweep", "SweepFailure"]
@@ -424,6 +424,12 @@ def sweep(
         beyond the stability limit at a grid point), or a bad option, before anything runs.
         Realisations that diverge do not raise: they are in ``result.failed``.
 
+    Warns
+    -----
+    RuntimeWarning
+        When any realisation failed: how many over the grid, and the first with its grid point,
+        index and seed (one warning for the sweep).
+
     Notes
     -----
     Grid point ``p`` is exactly ``ensemble(n, spectrum, seed=s_p, **model_p, ...)`` (the same
@@ -478,16 +484,20 @@ def sweep(
     bar = progress_bar(progress, len(points), desc="sweep", unit="grid points")
 
     def run(k):
-        return k, ensemble(
-            n,
-            spectrum=spectrum,
-            seed=seeds[k],
-            **models[k],
-            **options,
-            workers=threads,
-            executor=target,
-            progress=False,
-        )
+        quiet = QUIET_FAILURES.set(True)  # (this driver thread's: the sweep reports them once)
+        try:
+            return k, ensemble(
+                n,
+                spectrum=spectrum,
+                seed=seeds[k],
+                **models[k],
+                **options,
+                workers=threads,
+                executor=target,
+                progress=False,
+            )
+        finally:
+            QUIET_FAILURES.reset(quiet)
 
     results: list[Any] = [None] * len(points)
     failed_count = 0
@@ -516,7 +526,13 @@ def sweep(
         drivers.shutdown(wait=True, cancel_futures=True)
         if own is not None:
             own.shutdown(wait=True)
-    return _collect(axes, n, seed, streams, results)
+    result = _collect(axes, n, seed, streams, results)
+    if result.failed:
+        first = result.failed[0]
+        where = " at " + ", ".join(f"{k}={_show(v)}" for k, v in first.point.items())
+        total = n * len(points)
+        validation.warn(failures_message("sweep", result.failed, total, where), RuntimeWarning)
+    return result
 
 
 def _axes_and_base(grid, given: dict) -> tuple[list, dict]:

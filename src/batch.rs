@@ -30,8 +30,9 @@
 #![allow(clippy::needless_range_loop)]
 
 use crate::error::{positive, Error, Result};
-use crate::integrate::{validate_input, Observer, RunOptions, Workspace};
+use crate::integrate::{validate_input, RunOptions, Workspace};
 use crate::model::{Dynamics, Model, Sample, VM, VXW, VYW, XW, YM, YW};
+use crate::observe::Observer;
 use crate::simd::{Pair, Vector};
 use crate::statistics::{LaneStatistics, Summary};
 pub use crate::track::BATCH;

@@ -28,8 +28,9 @@ use rustfft::{Fft, FftPlanner, FftPlannerScalar};
 
 use crate::batch::{BatchObserver, BatchWorkspace, Samples, BATCH};
 use crate::error::{positive, probe, try_filled, try_with_capacity, Error, Result};
-use crate::integrate::{Observer, RunOptions, Workspace};
+use crate::integrate::{RunOptions, Workspace};
 use crate::model::{Model, Sample};
+use crate::observe::Observer;
 pub use crate::statistics::Summary;
 use crate::statistics::{LaneStatistics, Statistics};
 use crate::synth::Synthesiser;

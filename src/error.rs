@@ -229,7 +229,7 @@ mod tests {
         );
         assert!(!e.is_input() && e.parameter().is_none());
         assert!(probe::<f64>(usize::MAX, "x").is_err());
-        let series = crate::integrate::Series::new(usize::MAX / 2, &Default::default());
+        let series = crate::record::Series::new(usize::MAX / 2, &Default::default());
         assert!(
             matches!(series, Err(Error::OutOfMemory { .. })),
             "{series:?}"

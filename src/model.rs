@@ -143,7 +143,7 @@ pub struct Model {
     pub(crate) wheel: Wheel,
     pub(crate) contact: Contact,
     pub(crate) operating: Operating,
-    /// The RK4 stability limit and its eigenvalue ([`crate::integrate::stability_limit`]),
+    /// The RK4 stability limit and its eigenvalue ([`crate::stability::stability_limit`]),
     /// computed by the first [`Model::check_step`] and shared by the model's clones. Rule: a
     /// model's parameters are not changed once it may have been checked or cloned; code that
     /// builds a variant from a fresh [`Model::new`] (`crate::moving::MovingModel::new`) gives it

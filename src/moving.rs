@@ -38,14 +38,14 @@ use num_complex::Complex64;
 
 use crate::contact::Contact;
 use crate::error::{Error, Result};
-use crate::integrate::{
-    accumulate, record_with, rk4_amplification, rk4_limit, rk4_update, simulate_with, stage_arg,
-    validate_input, Flexible, ObservedRun, Observer, Recording, Rigid, RunOptions, Series,
-    WheelPart,
-};
+use crate::integrate::{record_with, simulate_with, validate_input, ObservedRun, RunOptions};
 use crate::model::{Dynamics, Model, Operating, Wheel, MECH_STATES};
+use crate::observe::Observer;
+use crate::record::{Recording, Series};
 use crate::simd::F4;
+use crate::stability::{rk4_amplification, rk4_limit};
 use crate::statistics::Summary;
+use crate::step::{accumulate, rk4_update, stage_arg, Flexible, Rigid, WheelPart};
 use crate::track::{ModalStep, ModalTrack, StageForces, TrackDynamics, TrackModel};
 use crate::wheel::WheelStep;
 

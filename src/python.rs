@@ -16,9 +16,11 @@ use crate::cache::Slot;
 use crate::contact::{Contact, CreepLaw};
 use crate::ensemble::{Channel, Ensemble, EnsembleConfig, EnsembleWorkspace, Window, BAND_OUTPUTS};
 use crate::error::{try_filled, try_with_capacity, Error};
-use crate::integrate::{stability_limit, Recording, RunOptions, SERIES};
+use crate::integrate::RunOptions;
 use crate::model::{Model, Operating, Wheel};
 use crate::moving::{MovingModel, RailModes};
+use crate::record::{Recording, SERIES};
+use crate::stability::stability_limit;
 use crate::statistics::Summary;
 use crate::synth::Synthesiser;
 use crate::tf::TransferFunction;
@@ -409,7 +411,7 @@ fn simulate<'py>(
 /// numpy without a copy), `in_contact` if asked for, and `statistics` (None for a full recording).
 fn series_dict<'py>(
     py: Python<'py>,
-    series: crate::integrate::Series,
+    series: crate::record::Series,
     summary: Option<Summary>,
     outputs: Option<&[String]>,
 ) -> PyResult<Bound<'py, PyDict>> {

@@ -3,8 +3,8 @@
 //! mean and rms of f_v, peak |f_l| and rms f_l, loss of contact, and the lateral wheel drift.
 //! `wheelrail.simulate` and `wheelrail.ensemble` both report these, over the same window.
 
-use crate::integrate::Observer;
 use crate::model::Sample;
+use crate::observe::Observer;
 
 /// Scalar statistics of a run over its statistics window (the samples `i >= settle`).
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -1,0 +1,123 @@
+//! The RK4 stability limit: the amplification factor, the limit along an eigenvalue's ray, the
+//! limit of the model linearised at static equilibrium, and the check of a run's dt against it.
+
+use nalgebra::Complex;
+
+use crate::error::{Error, Result};
+use crate::model::Model;
+use crate::track::Realisation;
+
+/// RK4's amplification factor R(z) = 1 + z + z^2/2 + z^3/6 + z^4/24 for dy/dt = lambda y, z = lambda dt.
+pub fn rk4_amplification(z: Complex<f64>) -> f64 {
+    let r = Complex::new(1.0, 0.0) + z * (1.0 + z * (0.5 + z * (1.0 / 6.0 + z / 24.0)));
+    r.norm()
+}
+
+/// Largest tau with |R(lambda tau)| <= 1 along the ray from the origin (bisection; the RK4
+/// stability region is star-shaped about 0 in the left half-plane).
+pub(crate) fn rk4_limit(lambda: Complex<f64>) -> f64 {
+    let mag = lambda.norm();
+    if mag == 0.0 {
+        return f64::INFINITY;
+    }
+    let (mut lo, mut hi) = (0.0, 3.0 / mag);
+    if rk4_amplification(lambda * hi) <= 1.0 {
+        return hi;
+    }
+    for _ in 0..60 {
+        let mid = 0.5 * (lo + hi);
+        if rk4_amplification(lambda * mid) <= 1.0 {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    lo
+}
+
+/// The RK4 stability limit of the model linearised at static equilibrium: the largest dt for which
+/// every eigenvalue of the Jacobian lies in the RK4 stability region, with the limiting eigenvalue.
+///
+/// The Jacobian is taken in the modal realisation whatever the model uses (eigenvalues do not
+/// depend on the realisation, and the companion form's 1e55 entries would spoil them).
+pub fn stability_limit(model: &Model) -> Result<(f64, Complex<f64>)> {
+    let (track, wheel, contact, op) = model.parts();
+    let modal = match Model::realise(track, Realisation::Modal, wheel, contact, op) {
+        Ok(m) => m,
+        // Repeated poles: no modal form; the companion Jacobian is the best we have.
+        Err(Error::RepeatedPole { .. }) => model.clone(),
+        Err(e) => return Err(e),
+    };
+    let jac = modal.static_jacobian();
+    // States coupled to nothing (the modal form's padding lanes) are eigenvectors with their
+    // diagonal entry as eigenvalue; leaving them out keeps the eigensolver's problem small.
+    let n = jac.nrows();
+    let decoupled = |j: usize| (0..n).all(|i| i == j || (jac[(i, j)] == 0.0 && jac[(j, i)] == 0.0));
+    let (free, coupled): (Vec<usize>, Vec<usize>) = (0..n).partition(|&j| decoupled(j));
+    let reduced = nalgebra::DMatrix::from_fn(coupled.len(), coupled.len(), |i, j| {
+        jac[(coupled[i], coupled[j])]
+    });
+    let mut eig = crate::eig::eigenvalues(&reduced).ok_or_else(|| {
+        Error::param(
+            "track",
+            "the eigenvalues of the linearised model did not converge; cannot check dt",
+        )
+    })?;
+    eig.extend(free.iter().map(|&j| Complex::new(jac[(j, j)], 0.0)));
+    let scale = eig.iter().map(|l| l.norm()).fold(0.0, f64::max);
+    let mut best = (f64::INFINITY, Complex::new(0.0, 0.0));
+    for &l in eig.iter() {
+        // The free lateral wheel position gives an exact zero eigenvalue, which comes out of the
+        // eigensolver as ~1e-16 of the largest: it limits nothing.
+        if l.norm() <= 1e-10 * scale {
+            continue;
+        }
+        let t = rk4_limit(l);
+        if t < best.0 {
+            best = (t, l);
+        }
+    }
+    Ok(best)
+}
+
+impl Model {
+    /// Refuse `dt` if it is outside the RK4 stability region of the linearised system.
+    pub fn check_step(&self, dt: f64) -> Result<()> {
+        // The limit depends on the model alone: computed once per model (and its clones, such as
+        // the binding's cached one; ~0.5 ms of a 6 ms paper-case run), failures not kept.
+        let (limit, mode) = match self.limit.get() {
+            Some(v) => *v,
+            None => {
+                let v = stability_limit(self)?;
+                *self.limit.get_or_init(|| v)
+            }
+        };
+        if dt > limit {
+            // A wheel mode barely moved by the contact stiffness keeps its frequency: name it
+            // when the limiting eigenvalue lies within 10 % of one (the bound is loose enough
+            // for the contact's stiffening and tight against the track's modes, all < 10 kHz).
+            let wheel_mode = self.wheel.modes.frequencies.iter().find(|f| {
+                let w = 2.0 * std::f64::consts::PI * **f;
+                (mode.norm() - w).abs() <= 0.1 * w
+            });
+            let what = if let Some(f) = wheel_mode {
+                format!("the wheel mode at {f} Hz")
+            } else if self.lateral
+                && mode.norm() > 0.3 * self.law.c * self.law.static_approach(self.load) * self.inv_m
+            {
+                "the small mass m on the creep damper c".to_string()
+            } else {
+                "a track or contact mode".to_string()
+            };
+            return Err(Error::StepTooLarge {
+                dt,
+                limit,
+                advice: 0.5 * limit,
+                mode_re: mode.re,
+                mode_im: mode.im,
+                what,
+            });
+        }
+        Ok(())
+    }
+}

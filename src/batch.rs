@@ -35,8 +35,11 @@ use crate::model::{Dynamics, Model, Sample, VM, VXW, VYW, XW, YM, YW};
 use crate::observe::Observer;
 use crate::simd::{Pair, Vector};
 use crate::statistics::{LaneStatistics, Summary};
+use crate::step::{rk4_step, Rk4, Stages};
 pub use crate::track::BATCH;
-use crate::track::{LaneForces, LaneOutputs, LaneVector, ModalStep, PASS_PIECES};
+use crate::track::{
+    LaneForces, LaneOutputs, LanePass, LaneSums, LaneVector, ModalStep, PASS_PIECES,
+};
 
 /// Every lane of a batch: bits 0..[`BATCH`].
 const ALL_LANES: u32 = (1 << BATCH) - 1;
@@ -223,17 +226,6 @@ fn lane_mask<S: Vector<BATCH>>(bits: u32) -> S {
         }
     }
     S::load(&m)
-}
-
-/// x + h k (one RK4 stage argument), as `integrate::stage_arg` (fused).
-#[inline(always)]
-fn lane_arg<S: Vector<BATCH>>(x: &Mech<S>, h: S, k: &Mech<S>) -> Mech<S> {
-    // (Loops, not closures: see `ModalStep::advance_lanes`.)
-    let mut z = *x;
-    for j in 0..6 {
-        z[j] = h.mul_add(k[j], x[j]);
-    }
-    z
 }
 
 impl Model {
@@ -553,8 +545,9 @@ impl Model {
         }
     }
 
-    /// The batched step loop: [`Model::run`]'s modal loop (`run_modal_with`, rigid wheel) with
-    /// every scalar a vector of lanes. `live`: the lanes to run; `errors`: each lane's failure.
+    /// The batched step loop: [`Model::run`]'s modal loop (`integrate/modal.rs`, rigid wheel)
+    /// with every scalar a vector of lanes, the same RK4 stage chain ([`rk4_step`]). `live`: the
+    /// lanes to run; `errors`: each lane's failure.
     #[inline(always)]
     #[allow(clippy::too_many_arguments)]
     fn run_lanes<S: LaneVector, O: BatchObserver>(
@@ -570,9 +563,8 @@ impl Model {
         let st = self.static_state();
         let limit = opts.runaway_factor * self.load;
         let steps = ws.rough.len() - 1;
-        let (h2, h6, hdt) = (S::splat(0.5 * dt), S::splat(dt / 6.0), S::splat(dt));
-        let (two, zero) = (S::splat(2.0), S::splat(0.0));
-        let vlimit = S::splat(limit);
+        let h = Rk4::new(dt).splat::<S>();
+        let zero = S::splat(0.0);
         let BatchWorkspace { x, rough, .. } = ws;
         let (xt, xmb) = x.split_at_mut(self.mech);
         for (v, s) in xt.iter_mut().zip(&st) {
@@ -583,7 +575,6 @@ impl Model {
             *v = S::splat(*s);
         }
         let mut xm = st_m;
-        let lp = step.lane_pass();
         // As the scalar loop: y the current step's stage outputs, d D(z) of the state the pending
         // pass gives, prev the forces it applies. Every lane starts at the same static state.
         let (y0, d0) = step.start(&st[..self.mech]);
@@ -594,6 +585,8 @@ impl Model {
             fl: [zero; 4],
         };
         let rest = LaneForces::<S>::constant(self.load);
+        let lp = step.lane_pass();
+        let vlimit = S::splat(limit);
         // Lanes failed in this step, reset at its end.
         let mut failed = 0u32;
         // The pass's accumulators, zeroed once: every column overwrites its own sums each step
@@ -601,80 +594,36 @@ impl Model {
         // freshly zeroed sums would give, without clearing 3 KB per step.
         let mut sums = step.lane_sums::<S>();
         for i in 0..steps {
-            let pass = i > 0;
             let e = step.lane_inputs(&prev);
-            // Piece p of the pass advancing the track from the previous step (see PASS_PIECES).
-            macro_rules! piece {
-                ($p:expr) => {
-                    if pass {
-                        S::advance(&lp, xt, $p, &e, &mut sums);
-                    }
-                };
-            }
             let mut f = LaneForces::<S> {
                 fv: [zero; 4],
                 fl: [zero; 4],
             };
             let (r0, r1) = (S::load(&rough[i]), S::load(&rough[i + 1]));
             let rh = S::splat(0.5) * (r0 + r1);
-            // Stage 1 at (t_i, x): this is sample i.
-            let (xr, yr) = (y.x[0], y.y[0]);
-            let s1 = self.lane_contact(xr, yr, &xm, r0);
-            let suspects = self.lane_suspects(&s1, &xm, xr, yr, dt, vlimit) & live;
-            if suspects != 0 {
-                let smp = Self::lane_samples(&s1, &xm, xr, yr, y.theta, r0);
-                self.guard_lanes(&smp, i, dt, limit, suspects, &mut live, &mut failed, errors);
-                if live == 0 {
-                    return;
-                }
+            let mut c = LaneStages {
+                model: self,
+                step,
+                lp: &lp,
+                obs: &mut *obs,
+                xt: &mut *xt,
+                y: &y,
+                f: &mut f,
+                e: &e,
+                sums: &mut sums,
+                r: [r0, rh, rh, r1],
+                live: &mut live,
+                failed: &mut failed,
+                errors: &mut *errors,
+                i,
+                dt,
+                limit,
+                vlimit,
+            };
+            if rk4_step(&mut c, &mut xm, &h).is_err() {
+                return; // no lane left
             }
-            // Built after the guard's branch, which takes it by reference out of line: here only
-            // the inlined observer reads it, so the fields it does not read are never stored.
-            let smp = Self::lane_samples(&s1, &xm, xr, yr, y.theta, r0);
-            obs.observe(i, &smp, live);
-            piece!(0);
-            (f.fv[0], f.fl[0]) = (s1.fv, s1.fl);
-            let k = self.lane_derivative(&xm, &s1);
-            let mut accm = k;
-            let zm = lane_arg(&xm, h2, &k);
-            piece!(1);
-            // Stage 2 at (t_i + dt/2, x + dt/2 k1).
-            let (xr, yr) = step.stage_outputs_lanes(1, &y, &f);
-            piece!(2);
-            let s2 = self.lane_contact(xr, yr, &zm, rh);
-            piece!(3);
-            (f.fv[1], f.fl[1]) = (s2.fv, s2.fl);
-            let k = self.lane_derivative(&zm, &s2);
-            for j in 0..6 {
-                accm[j] = two.mul_add(k[j], accm[j]); // integrate::accumulate
-            }
-            let zm = lane_arg(&xm, h2, &k);
-            piece!(4);
-            // Stage 3 at (t_i + dt/2, x + dt/2 k2).
-            let (xr, yr) = step.stage_outputs_lanes(2, &y, &f);
-            piece!(5);
-            let s3 = self.lane_contact(xr, yr, &zm, rh);
-            piece!(6);
-            (f.fv[2], f.fl[2]) = (s3.fv, s3.fl);
-            let k = self.lane_derivative(&zm, &s3);
-            for j in 0..6 {
-                accm[j] = two.mul_add(k[j], accm[j]); // integrate::accumulate
-            }
-            let zm = lane_arg(&xm, hdt, &k);
-            piece!(7);
-            // Stage 4 at (t_i + dt, x + dt k3), then x += dt/6 (k1 + 2 k2 + 2 k3 + k4).
-            let (xr, yr) = step.stage_outputs_lanes(3, &y, &f);
-            piece!(8);
-            let s4 = self.lane_contact(xr, yr, &zm, r1);
-            piece!(9);
-            (f.fv[3], f.fl[3]) = (s4.fv, s4.fl);
-            let k = self.lane_derivative(&zm, &s4);
-            for j in 0..6 {
-                xm[j] = h6.mul_add(accm[j] + k[j], xm[j]); // integrate::rk4_update
-            }
-            piece!(10);
-            const _: () = assert!(PASS_PIECES == 11);
-            if pass {
+            if i > 0 {
                 d = step.reduce_lanes(&sums);
             }
             y = step.next_lanes(&d, &f);
@@ -750,5 +699,103 @@ impl Model {
         if live != 0 {
             obs.observe(steps, &smp, live);
         }
+    }
+}
+
+/// The batched loop's work in [`rk4_step`] (step `i`): the lanes' contact at the closed form's
+/// stage outputs, the lanes' guard and observer at stage 1, and the [`PASS_PIECES`] pieces of the
+/// deferred pass over the track's modes spread through the stages.
+struct LaneStages<'a, S: LaneVector, O> {
+    model: &'a Model,
+    step: &'a ModalStep,
+    lp: &'a LanePass,
+    obs: &'a mut O,
+    /// The track state, per mode x lane.
+    xt: &'a mut [[f64; BATCH]],
+    /// As the scalar loop's: the stage outputs, this step's forces, the pending pass's block
+    /// inputs and sums.
+    y: &'a LaneOutputs<S>,
+    f: &'a mut LaneForces<S>,
+    e: &'a [[S; 4]; 3],
+    sums: &'a mut LaneSums<S>,
+    /// The roughness at the four stages.
+    r: [S; 4],
+    /// The lanes still running, those failed in this step, and each lane's failure.
+    live: &'a mut u32,
+    failed: &'a mut u32,
+    errors: &'a mut [Option<Error>; BATCH],
+    i: usize,
+    dt: f64,
+    limit: f64,
+    vlimit: S,
+}
+
+impl<S: LaneVector, O> LaneStages<'_, S, O> {
+    /// Piece `p` of the pass advancing the track from the previous step (see [`PASS_PIECES`]).
+    #[inline(always)]
+    fn piece(&mut self, p: usize) {
+        if self.i > 0 {
+            S::advance(self.lp, self.xt, p, self.e, self.sums);
+        }
+    }
+}
+
+impl<S: LaneVector, O: BatchObserver> Stages for LaneStages<'_, S, O> {
+    type Mech = Mech<S>;
+    type Contact = LaneContact<S>;
+    /// No lane left.
+    type Stop = ();
+
+    #[inline(always)]
+    fn contact(&mut self, k: usize, z: &Mech<S>) -> LaneContact<S> {
+        let r = self.r[k];
+        if k == 0 {
+            return self.model.lane_contact(self.y.x[0], self.y.y[0], z, r);
+        }
+        let (xr, yr) = self.step.stage_outputs_lanes(k, self.y, self.f);
+        self.piece(3 * k - 1);
+        let s = self.model.lane_contact(xr, yr, z, r);
+        self.piece(3 * k);
+        s
+    }
+
+    #[inline(always)]
+    fn observe(&mut self, x: &Mech<S>, s: &LaneContact<S>) -> std::result::Result<(), ()> {
+        let (model, r) = (self.model, self.r[0]);
+        let (xr, yr, theta) = (self.y.x[0], self.y.y[0], self.y.theta);
+        let (i, dt, limit) = (self.i, self.dt, self.limit);
+        let suspects = model.lane_suspects(s, x, xr, yr, dt, self.vlimit) & *self.live;
+        if suspects != 0 {
+            let smp = Model::lane_samples(s, x, xr, yr, theta, r);
+            let (live, failed) = (&mut *self.live, &mut *self.failed);
+            model.guard_lanes(&smp, i, dt, limit, suspects, live, failed, self.errors);
+            if *self.live == 0 {
+                return Err(());
+            }
+        }
+        // Built after the guard's branch, which takes it by reference out of line: here only
+        // the inlined observer reads it, so the fields it does not read are never stored.
+        let smp = Model::lane_samples(s, x, xr, yr, theta, r);
+        self.obs.observe(i, &smp, *self.live);
+        Ok(())
+    }
+
+    #[inline(always)]
+    fn keep(&mut self, k: usize, s: &LaneContact<S>) {
+        if k == 0 {
+            self.piece(0);
+        }
+        (self.f.fv[k], self.f.fl[k]) = (s.fv, s.fl);
+    }
+
+    #[inline(always)]
+    fn derivative(&self, z: &Mech<S>, s: &LaneContact<S>) -> Mech<S> {
+        self.model.lane_derivative(z, s)
+    }
+
+    #[inline(always)]
+    fn after(&mut self, k: usize) {
+        self.piece(3 * k + 1);
+        const _: () = assert!(PASS_PIECES == 11);
     }
 }

@@ -5,7 +5,7 @@ use num_complex::Complex64;
 
 mod lanes;
 pub use lanes::BATCH;
-pub(crate) use lanes::{LaneForces, LaneOutputs, LaneVector, PASS_PIECES};
+pub(crate) use lanes::{LaneForces, LaneOutputs, LanePass, LaneSums, LaneVector, PASS_PIECES};
 
 use crate::error::Result;
 use crate::simd::F4;

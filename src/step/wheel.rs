@@ -1,43 +1,9 @@
-//! The step: what the step loops of [`crate::integrate`], [`crate::batch`] and [`crate::moving`]
-//! share: the RK4 arithmetic of the wheel and small-mass states, the divergence guard of a
-//! sample, and the wheel's part of a step loop (rigid or flexible).
+//! The wheel's part of a step loop: the paper's rigid wheel, or the flexible wheel's modes
+//! stepped in closed form beside the track's.
 
-use nalgebra::Complex;
-
-use crate::error::{Error, Result};
-use crate::model::{Model, Sample, MECH_STATES};
+use crate::model::{Model, Sample};
 use crate::simd::F4;
-use crate::stability::{rk4_amplification, rk4_limit};
 use crate::wheel::{WheelForces, WheelOutputs, WheelStep, WheelSums};
-
-/// x + h k for the wheel and small-mass states (one RK4 stage argument), a fused multiply-add
-/// per state (`f64::mul_add`: the FMA instruction in the AVX2 builds of the loops, the
-/// correctly rounded library fma on the portable path; the batched kernel repeats it).
-#[inline(always)]
-pub(crate) fn stage_arg(x: &[f64], h: f64, k: &[f64; MECH_STATES]) -> [f64; MECH_STATES] {
-    let mut z = [0.0; MECH_STATES];
-    for ((zj, xj), kj) in z.iter_mut().zip(x).zip(k) {
-        *zj = h.mul_add(*kj, *xj);
-    }
-    z
-}
-
-/// acc += w k (fused, as [`stage_arg`]).
-#[inline(always)]
-pub(crate) fn accumulate(acc: &mut [f64; MECH_STATES], w: f64, k: &[f64; MECH_STATES]) {
-    for (a, kj) in acc.iter_mut().zip(k) {
-        *a = w.mul_add(*kj, *a);
-    }
-}
-
-/// x += h/6 (acc + k): the RK4 update of the wheel and small-mass states (fused, as
-/// [`stage_arg`]).
-#[inline(always)]
-pub(crate) fn rk4_update(x: &mut [f64], h6: f64, acc: &[f64; MECH_STATES], k: &[f64; MECH_STATES]) {
-    for ((xj, a), kj) in x.iter_mut().zip(acc).zip(k) {
-        *xj = h6.mul_add(a + kj, *xj);
-    }
-}
 
 /// The wheel's part of a step loop. [`Rigid`] does nothing and samples exactly as the paper's
 /// model does (the rigid wheel's arithmetic is unchanged by the flexible wheel's existence);
@@ -175,54 +141,5 @@ impl<S: F4> WheelPart<S> for Flexible<'_, S> {
         let mut sums = self.step.sums::<S>();
         self.step
             .advance::<S>(q, 0, self.step.chunks(), &self.prev, &mut sums);
-    }
-}
-
-impl Model {
-    /// Divergence checks on one sample: non-finite outputs, runaway forces, and the small-mass
-    /// mode (the stiffest, growing with f_v^(2/3)) leaving the RK4 stability region.
-    #[inline(always)]
-    pub(crate) fn guard(&self, s: &Sample, i: usize, dt: f64, limit: f64) -> Result<()> {
-        let sum = s.fv + s.fl + s.flw + s.xw + s.xr + s.yw + s.yr + s.ym + s.xwc + s.ywc;
-        if !sum.is_finite() || s.fv > limit || s.fl.abs() > limit || s.flw.abs() > limit {
-            return Err(Error::Diverged {
-                time: i as f64 * dt,
-                step: i,
-                reason: format!(
-                    "forces f_v = {:.3e} N, f_l = {:.3e} N, f'_l = {:.3e} N (static load {:.3e} N)",
-                    s.fv, s.fl, s.flw, self.load
-                ),
-            });
-        }
-        // Modes of m s^2 + c s + k_T = 0 (the small mass between the rail and the wheel, which
-        // move far more slowly). Cheap exit while both c dt/m and k_T dt^2/m are below 1, where
-        // every root lies well inside the RK4 region.
-        if self.lateral && (s.c * dt * self.inv_m > 1.0 || s.kt * dt * dt * self.inv_m > 1.0) {
-            let (b, k) = (s.c * self.inv_m, s.kt * self.inv_m);
-            let disc = b * b - 4.0 * k;
-            let lam = if disc >= 0.0 {
-                Complex::new(-0.5 * (b + disc.sqrt()), 0.0)
-            } else {
-                Complex::new(-0.5 * b, 0.5 * (-disc).sqrt())
-            };
-            if rk4_amplification(lam * dt) > 1.0 {
-                return Err(Error::Diverged {
-                    time: i as f64 * dt,
-                    step: i,
-                    reason: format!(
-                        "at f_v = {:.3e} N the small-mass mode ({:.3e}{:+.3e}j rad/s; c = {:.3e} N s/m, \
-                         k_T = {:.3e} N/m) is outside the RK4 stability region for dt = {dt:.3e} s \
-                         (stable up to about {:.3e} s)",
-                        s.fv,
-                        lam.re,
-                        lam.im,
-                        s.c,
-                        s.kt,
-                        rk4_limit(lam)
-                    ),
-                });
-            }
-        }
-        Ok(())
     }
 }

@@ -44,7 +44,7 @@ mod track;
 
 use crate::contact::Contact;
 use crate::error::{Error, Result};
-use crate::integrate::modal::run_modal_loop;
+use crate::integrate::modal::modal_dispatch;
 use crate::integrate::{record_with, simulate_with, validate_input, ObservedRun, RunOptions};
 use crate::model::{Dynamics, Model, Operating, Wheel};
 use crate::observe::Observer;
@@ -178,7 +178,10 @@ impl MovingModel {
         };
         let rail = rail.start();
         let (model, wheel) = (&self.model, wheel.as_ref());
-        run_modal_loop(model, &step, roughness, dt, opts, &mut x, obs, rail, wheel)
+        let portable = opts.portable_simd;
+        modal_dispatch(
+            model, &step, roughness, dt, opts, &mut x, obs, rail, wheel, portable,
+        )
     }
 
     /// Run and return every output series.

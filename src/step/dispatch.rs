@@ -7,47 +7,56 @@
 //! multiply-adds"), which the portable path computes as the correctly rounded library fma; no
 //! other product and sum is fused, so every result is bit-identical to the baseline SSE2 build.
 
-use crate::simd::F4;
-use crate::step::{Flexible, Rigid, WheelPart};
-use crate::wheel::WheelStep;
-
-/// A scalar step loop, generic over the SIMD vector of the track's (and the wheel's) passes and
-/// over the wheel's part. Implementations mark [`StepLoop::run`] `#[inline(always)]`, so that
-/// it is compiled inside [`dispatch`]'s AVX2 function with the AVX2 and FMA instructions.
-pub(crate) trait StepLoop {
-    /// What the loop returns.
-    type Output;
-    /// The loop with vectors `S` and the wheel `w`.
-    fn run<S: F4, W: WheelPart<S>>(self, w: W) -> Self::Output;
-}
-
-/// Run `l` with the wheel's closed-form step `wheel` (None: the rigid wheel), compiled for AVX2
-/// and FMA where the CPU has them and `portable` is false, for the portable SIMD otherwise.
-#[inline(always)]
-pub(crate) fn dispatch<L: StepLoop>(l: L, wheel: Option<&WheelStep>, portable: bool) -> L::Output {
-    #[cfg(target_arch = "x86_64")]
-    {
-        if !portable
-            && std::arch::is_x86_feature_detected!("avx2")
-            && std::arch::is_x86_feature_detected!("fma")
-        {
-            // SAFETY: the CPU supports AVX2 and FMA, checked just above.
-            return unsafe { dispatch_avx2(l, wheel) };
+/// `fn $name<generics>(args..., wheel: Option<&WheelStep>, portable: bool) -> $ret` running the
+/// `#[inline(always)]` loop `$lp::<generics..., S, W>(args..., w)` with S the AVX2 vector (in a
+/// function compiled for AVX2 and FMA, where the CPU has them and `portable` is false) or the
+/// portable one, and `w` the wheel's part ([`Rigid`](super::Rigid) for None, else
+/// [`Flexible`](super::Flexible)). The AVX2 function takes the loop's references as its own
+/// parameters, so that the compiler knows them unaliased inside it (a struct of them, passed
+/// through, lost that: the modal loop reloaded the step's constants every step, ~15 % more
+/// instructions).
+macro_rules! simd_dispatch {
+    (
+        $(#[$meta:meta])*
+        $vis:vis fn $name:ident<$($g:ident: $bound:path),*>($($arg:ident: $ty:ty),* $(,)?) -> $ret:ty
+            => $lp:ident;
+    ) => {
+        $(#[$meta])*
+        #[allow(clippy::too_many_arguments)]
+        $vis fn $name<$($g: $bound),*>(
+            $($arg: $ty,)*
+            wheel: Option<&$crate::wheel::WheelStep>,
+            portable: bool,
+        ) -> $ret {
+            use $crate::step::{Flexible, Rigid};
+            #[cfg(target_arch = "x86_64")]
+            {
+                #[target_feature(enable = "avx2,fma")]
+                #[allow(clippy::too_many_arguments)]
+                fn avx2<$($g: $bound),*>(
+                    $($arg: $ty,)*
+                    wheel: Option<&$crate::wheel::WheelStep>,
+                ) -> $ret {
+                    type S = $crate::simd::Avx;
+                    match wheel {
+                        None => $lp::<$($g,)* S, _>($($arg,)* Rigid),
+                        Some(w) => $lp::<$($g,)* S, _>($($arg,)* Flexible::<S>::new(w)),
+                    }
+                }
+                if !portable
+                    && std::arch::is_x86_feature_detected!("avx2")
+                    && std::arch::is_x86_feature_detected!("fma")
+                {
+                    // SAFETY: the CPU supports AVX2 and FMA, checked just above.
+                    return unsafe { avx2::<$($g),*>($($arg,)* wheel) };
+                }
+            }
+            type S = wide::f64x4;
+            match wheel {
+                None => $lp::<$($g,)* S, _>($($arg,)* Rigid),
+                Some(w) => $lp::<$($g,)* S, _>($($arg,)* Flexible::<S>::new(w)),
+            }
         }
-    }
-    with_wheel::<wide::f64x4, L>(l, wheel)
+    };
 }
-
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2,fma")]
-fn dispatch_avx2<L: StepLoop>(l: L, wheel: Option<&WheelStep>) -> L::Output {
-    with_wheel::<crate::simd::Avx, L>(l, wheel)
-}
-
-#[inline(always)]
-fn with_wheel<S: F4, L: StepLoop>(l: L, wheel: Option<&WheelStep>) -> L::Output {
-    match wheel {
-        None => l.run::<S, _>(Rigid),
-        Some(w) => l.run::<S, _>(Flexible::<S>::new(w)),
-    }
-}
+pub(crate) use simd_dispatch;

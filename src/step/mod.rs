@@ -13,7 +13,8 @@
 //!   [`BATCH`] lanes of them, fused multiply-adds (docs/model.md, "Fused multiply-adds").
 //! * [`Model::guard`]: the divergence checks on a sample.
 //! * [`wheel`]: the wheel's part of a step loop ([`Rigid`] or [`Flexible`]).
-//! * [`dispatch()`]: a scalar loop compiled for AVX2 or the portable SIMD, rigid or flexible wheel.
+//! * [`simd_dispatch!`]: a scalar loop compiled for AVX2 or the portable SIMD, rigid or flexible
+//!   wheel.
 //!
 //! `impl Model` blocks: [`Model::guard`] is here (the step's check); the model's construction and
 //! its contact evaluation are in [`crate::model`], the stability check in [`crate::stability`],
@@ -30,7 +31,7 @@ use crate::track::BATCH;
 pub(crate) mod dispatch;
 pub(crate) mod wheel;
 
-pub(crate) use dispatch::{dispatch, StepLoop};
+pub(crate) use dispatch::simd_dispatch;
 pub(crate) use wheel::{Flexible, Rigid, WheelPart};
 
 /// The wheel and small-mass states x_w, dx_w/dt, y_w, dy_w/dt, y_m, dy_m/dt (one model's, or
@@ -161,43 +162,107 @@ pub(crate) trait Stages {
     fn after(&mut self, k: usize);
 }
 
-/// One classical RK4 step of the wheel and small-mass states `x` (section 5), the loop's work
-/// interleaved through `c`: k_j from the contact at t_i (stage 1), t_i + dt/2 (stages 2 and 3)
-/// and t_i + dt (stage 4), then x += dt/6 (k1 + 2 k2 + 2 k3 + k4).
+/// The RK4 stage chain of the wheel and small-mass states, written once: one classical RK4 step
+/// of `x` (section 5), k_j from the contact at t_i (stage 1), t_i + dt/2 (stages 2 and 3) and
+/// t_i + dt (stage 4), then x += dt/6 (k1 + 2 k2 + 2 k3 + k4), with the loop's own work pasted
+/// in at each stage (the hooks, each given its stage index `k` as a literal, which the compiler
+/// folds):
+///
+/// * `contact(k, z)`: the contact of stage k at the wheel and small-mass states z (stage 0:
+///   `x` itself), from the track's stage outputs and the stage's roughness;
+/// * `observe(x, s)`: stage 0's contact `s` is sample i, the divergence guard and the observer
+///   (may `return` or `?` out of the loop);
+/// * `keep(k, s)`: keep the forces of stage k;
+/// * `derivative(z, s)`: d/dt at z under s, eq. (5), (6), (8d);
+/// * `after(k)`: after stage k's stage argument (stage 3: after the update), the track's stage
+///   arguments and the pieces of the deferred passes.
+///
+/// A macro, not a function taking the hooks (as [`rk4_step`] does for the batched lanes): the
+/// scalar loops' hooks then read and write the loop's locals directly, and each loop compiles to
+/// the code it had when it wrote the chain out itself (a struct of the hooks' state, passed to
+/// an inlined function, was kept in memory in the scalar loops: ~15 % more instructions).
+macro_rules! rk4_chain {
+    (
+        x: $x:expr,
+        h: $h:expr,
+        contact($ck:ident, $cz:ident) => $contact:expr,
+        observe($ox:ident, $os:ident) => $observe:expr,
+        keep($kk:ident, $ks:ident) => $keep:expr,
+        derivative($dz:ident, $ds:ident) => $derivative:expr,
+        after($ak:ident) => $after:expr $(,)?
+    ) => {{
+        #[allow(unused_imports)]
+        use $crate::step::MechState as _;
+        let x = $x;
+        let h = $h;
+        macro_rules! stage {
+            ($k:literal, $z:expr) => {{
+                let s = {
+                    #[allow(unused_variables)]
+                    let ($ck, $cz) = ($k, $z);
+                    $contact
+                };
+                if $k == 0 {
+                    #[allow(unused_variables)]
+                    let ($ox, $os) = (&*x, &s);
+                    $observe
+                }
+                {
+                    #[allow(unused_variables)]
+                    let ($kk, $ks) = ($k, &s);
+                    $keep
+                }
+                #[allow(unused_variables)]
+                let ($dz, $ds) = ($z, &s);
+                $derivative
+            }};
+        }
+        macro_rules! after {
+            ($k:literal) => {{
+                #[allow(unused_variables)]
+                let $ak = $k;
+                $after
+            }};
+        }
+        // Stage 1 at (t_i, x): this is sample i.
+        let k = stage!(0usize, &*x);
+        let mut acc = k;
+        let z = x.arg(h.h2, &k);
+        after!(0usize);
+        // Stage 2 at (t_i + dt/2, x + dt/2 k1).
+        let k = stage!(1usize, &z);
+        acc.accumulate(h.two, &k);
+        let z = x.arg(h.h2, &k);
+        after!(1usize);
+        // Stage 3 at (t_i + dt/2, x + dt/2 k2).
+        let k = stage!(2usize, &z);
+        acc.accumulate(h.two, &k);
+        let z = x.arg(h.dt, &k);
+        after!(2usize);
+        // Stage 4 at (t_i + dt, x + dt k3), then x += dt/6 (k1 + 2 k2 + 2 k3 + k4).
+        let k = stage!(3usize, &z);
+        x.update(h.h6, &acc, &k);
+        after!(3usize);
+    }};
+}
+pub(crate) use rk4_chain;
+
+/// [`rk4_chain!`] with the loop's work behind the [`Stages`] trait (the batched loop's form).
 #[inline(always)]
 pub(crate) fn rk4_step<C: Stages>(
     c: &mut C,
     x: &mut C::Mech,
     h: &Rk4<<C::Mech as MechState>::Real>,
 ) -> std::result::Result<(), C::Stop> {
-    // Stage 1 at (t_i, x): this is sample i.
-    let s = c.contact(0, x);
-    c.observe(x, &s)?;
-    c.keep(0, &s);
-    let k = c.derivative(x, &s);
-    let mut acc = k;
-    let z = x.arg(h.h2, &k);
-    c.after(0);
-    // Stage 2 at (t_i + dt/2, x + dt/2 k1).
-    let s = c.contact(1, &z);
-    c.keep(1, &s);
-    let k = c.derivative(&z, &s);
-    acc.accumulate(h.two, &k);
-    let z = x.arg(h.h2, &k);
-    c.after(1);
-    // Stage 3 at (t_i + dt/2, x + dt/2 k2).
-    let s = c.contact(2, &z);
-    c.keep(2, &s);
-    let k = c.derivative(&z, &s);
-    acc.accumulate(h.two, &k);
-    let z = x.arg(h.dt, &k);
-    c.after(2);
-    // Stage 4 at (t_i + dt, x + dt k3), then x += dt/6 (k1 + 2 k2 + 2 k3 + k4).
-    let s = c.contact(3, &z);
-    c.keep(3, &s);
-    let k = c.derivative(&z, &s);
-    x.update(h.h6, &acc, &k);
-    c.after(3);
+    rk4_chain! {
+        x: x,
+        h: h,
+        contact(k, z) => c.contact(k, z),
+        observe(x, s) => c.observe(x, s)?,
+        keep(k, s) => c.keep(k, s),
+        derivative(z, s) => c.derivative(z, s),
+        after(k) => c.after(k),
+    }
     Ok(())
 }
 

@@ -25,8 +25,8 @@ mod modal;
 pub(crate) use companion::{CompanionTrack, FusedStages};
 pub use modal::BATCH;
 pub(crate) use modal::{
-    start_sums, ChunkSums, ClosedFormRk4, LaneForces, LaneOutputs, LanePass, LaneSums, LaneVector,
-    ModalStep, ModalTrack, StageForces, StageOutputs, PASS_PIECES,
+    start_sums, ClosedFormRk4, LaneForces, LaneOutputs, LanePass, LaneSums, LaneVector, ModalStep,
+    ModalTrack, StageForces, PASS_PIECES,
 };
 
 use crate::simd::F4;

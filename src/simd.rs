@@ -17,8 +17,9 @@
 //! Safety invariant: an [`Avx`] method runs AVX2 and FMA instructions, so it may only be called
 //! where the CPU has both. The module is crate-private (`pub(crate)` in `lib.rs`), so no code
 //! outside the crate can name `Avx` or call `<Avx as F4>::splat`; inside the crate, the only
-//! instantiations with `Avx` are in `integrate::Model::run_avx2` and `run_modal_avx2`, in
-//! `batch::Model::run_lanes_avx2` and the batched pass it calls (`track::LaneVector` for
+//! instantiations with `Avx` are in the AVX2 functions that `step::simd_dispatch!` writes for
+//! the scalar loops (`integrate/companion.rs`, `integrate/modal.rs`), in
+//! `batch::lanes::Model::run_lanes_avx2` and the batched pass it calls (`track::LaneVector` for
 //! `Pair<Avx>`, which takes `Pair<Avx>` values, so it runs only where they exist), and in this
 //! module's test: functions compiled with `#[target_feature(enable = "avx2,fma")]` and called only
 //! after `is_x86_feature_detected!` has found both "avx2" and "fma". Keep it so: never make this
@@ -164,8 +165,8 @@ fn mask(t: bool) -> f64 {
 ///
 /// Its operations execute AVX and FMA instructions: values of this type are only created inside
 /// functions compiled with `#[target_feature(enable = "avx2,fma")]`, which the kernel calls only
-/// after `is_x86_feature_detected!` has found "avx2" and "fma" (see
-/// `integrate::Model::run_dispatch`).
+/// after `is_x86_feature_detected!` has found "avx2" and "fma" (see `step::simd_dispatch!` and
+/// `batch::lanes`).
 #[cfg(target_arch = "x86_64")]
 #[derive(Clone, Copy)]
 pub struct Avx(std::arch::x86_64::__m256d);
@@ -176,6 +177,7 @@ mod avx {
     use std::arch::x86_64::*;
     use std::ops::{Add, AddAssign, Mul, Sub};
 
+    // reason: operator impls of one intrinsic each, alike in every vector type (`eight.rs`'s too).
     // SAFETY (every block below): see the type's documentation; AVX is available wherever an
     // `Avx` value exists.
     impl Add for Avx {

@@ -20,8 +20,8 @@ use crate::wheel::WheelStep;
 
 /// The vertical rail under the contact, as the modal loop sees it.
 pub(crate) trait Rail {
-    /// The sample of stage `k` (0-based) at the track's contact-point outputs `xr`, `yr`, `theta`
-    /// (x_r without the rail's own part), the wheel and small-mass states `m` and the roughness
+    /// The sample of stage `k` (0-based) at the track's contact-point outputs `out` (x_r
+    /// without the rail's own part, y_r, theta_r), the wheel and small-mass states `m` and the roughness
     /// `r`; `f` holds the step's stage forces before stage `k`, `fp` is the previous stage's f_v.
     #[allow(clippy::too_many_arguments)]
     fn sample<S: F4, W: WheelPart<S>>(
@@ -29,9 +29,7 @@ pub(crate) trait Rail {
         w: &W,
         model: &Model,
         k: usize,
-        xr: f64,
-        yr: f64,
-        theta: f64,
+        out: (f64, f64, f64),
         m: &[f64],
         r: f64,
         f: &StageForces,
@@ -53,15 +51,13 @@ impl Rail for TrackRail {
         w: &W,
         model: &Model,
         k: usize,
-        xr: f64,
-        yr: f64,
-        theta: f64,
+        out: (f64, f64, f64),
         m: &[f64],
         r: f64,
         _f: &StageForces,
         _fp: f64,
     ) -> Sample {
-        w.sample(model, k, xr, yr, theta, m, r)
+        w.sample(model, k, out.0, out.1, out.2, m, r)
     }
     #[inline(always)]
     fn end_step<S: F4>(&mut self, _i: usize, _f: &StageForces) {}
@@ -164,7 +160,7 @@ fn modal_loop<O: Observer, R: Rail, S: F4, W: WheelPart<S>>(
                 } else {
                     model.load
                 };
-                rail.sample(&w, model, k, xr, yr, theta, z, r[k], &f, fp)
+                rail.sample(&w, model, k, (xr, yr, theta), z, r[k], &f, fp)
             },
             observe(_x, s) => {
                 model.guard(s, i, dt, limit)?;
@@ -204,7 +200,7 @@ fn modal_loop<O: Observer, R: Rail, S: F4, W: WheelPart<S>>(
         w.end_run(xq);
     }
     let (r, fp) = (roughness[steps], prev.fv[3]);
-    let s = rail.sample(&w, model, 0, y.x[0], y.y[0], y.theta, xm, r, &prev, fp);
+    let s = rail.sample(&w, model, 0, (y.x[0], y.y[0], y.theta), xm, r, &prev, fp);
     model.guard(&s, steps, dt, limit)?;
     if let Some(j) = x.iter().chain(rail.states()).position(|v| !v.is_finite()) {
         return Err(Error::Diverged {

@@ -131,6 +131,7 @@ mod avx512 {
     use std::arch::x86_64::*;
     use std::ops::{Add, AddAssign, Mul, Sub};
 
+    // reason: operator impls of one intrinsic each, alike in every vector type (`simd.rs`'s too).
     // SAFETY (every block below): see the type's documentation; AVX-512F and AVX-512DQ are
     // available wherever an `Avx512` value exists.
     impl Add for Avx512 {

@@ -1,5 +1,5 @@
 //! A one-entry cache shared by the threads of a process, whose lock is never waited for
-//! (the binding's last model and last ensemble, `python.rs`).
+//! (the binding's last model, `params.rs`, and last ensemble, `ensemble/cache.rs`).
 //!
 //! Its lock is only ever tried: a slot another thread holds at that moment is simply not used
 //! (nothing taken, nothing stored), which costs a rebuild, never a wait. Waiting would be a

@@ -26,6 +26,8 @@ pub mod model;
 pub mod moving;
 pub mod observe;
 pub mod paper;
+#[cfg_attr(not(feature = "python"), allow(dead_code))]
+pub(crate) mod params;
 pub mod record;
 pub(crate) mod simd;
 pub mod stability;

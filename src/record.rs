@@ -278,6 +278,34 @@ impl Series {
     }
 }
 
+/// A finished [`Series`] as columns (the binding's output): the kept float series as one
+/// row-major (rows, len) block, the [`SERIES`] name of each row, and `in_contact` if kept.
+#[derive(Debug)]
+pub struct SeriesColumns {
+    /// Samples per row.
+    pub len: usize,
+    /// The kept float series, row-major.
+    pub block: Vec<f64>,
+    /// The name of each row of `block`.
+    pub names: Vec<&'static str>,
+    /// `in_contact`, if the recording kept it.
+    pub in_contact: Option<Vec<bool>>,
+}
+
+impl Series {
+    /// The series as columns; `in_contact` as the [`Recording`]'s (whether it was kept).
+    pub fn into_columns(self, in_contact: bool) -> SeriesColumns {
+        let len = self.len();
+        let (block, kept, contact) = self.into_parts();
+        SeriesColumns {
+            len,
+            block,
+            names: kept.iter().map(|k| SERIES[*k]).collect(),
+            in_contact: in_contact.then_some(contact),
+        }
+    }
+}
+
 /// The observer of a partial recording (some series, or every k-th sample) into a [`Series`].
 pub(crate) struct Selected<'a>(pub(crate) &'a mut Series);
 

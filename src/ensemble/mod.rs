@@ -31,11 +31,15 @@ use crate::statistics::{LaneStatistics, Statistics};
 use crate::synth::Synthesiser;
 
 mod bands;
+#[cfg_attr(not(feature = "python"), allow(dead_code))]
+pub(crate) mod cache;
 mod channel;
+mod columns;
 mod recorder;
 
 pub use bands::{fft_length, BandAnalyser, BandPlan, Window};
 pub use channel::{Channel, BAND_OUTPUTS, BAND_REFERENCES};
+pub use columns::{Columns, SCALAR_NAMES};
 use recorder::{LanesRecorder, Recorder, BLOCK};
 
 /// What an ensemble computes, shared by every realisation.

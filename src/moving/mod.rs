@@ -53,6 +53,8 @@ use crate::stability::rk4_limit;
 use crate::statistics::Summary;
 use crate::track::{ModalTrack, TrackDynamics, TrackModel};
 use contact::MovingRail;
+#[cfg_attr(not(feature = "python"), allow(unused_imports))]
+pub(crate) use rail::{complex_parts, local_polynomials, residual_blocks};
 pub use rail::{Path, RailModes};
 use track::{MovingTrack, StepTerms};
 

@@ -326,3 +326,49 @@ pub struct Path {
     /// V, m/s (>= 0; 0 holds the contact at s_0).
     pub speed: f64,
 }
+
+/// Complex numbers from their real and imaginary parts (errors name `track.modes.{name}`).
+#[cfg_attr(not(feature = "python"), allow(dead_code))]
+pub(crate) fn complex_parts(re: &[f64], im: &[f64], name: &str) -> Result<Vec<Complex64>> {
+    if re.len() != im.len() {
+        return Err(Error::param(
+            format!("track.modes.{name}"),
+            "real and imaginary parts differ in length",
+        ));
+    }
+    Ok(re
+        .iter()
+        .zip(im)
+        .map(|(a, b)| Complex64::new(*a, *b))
+        .collect())
+}
+
+/// [`RailModes::residual`] from its (n_el, 4, 4) entries flattened in C order.
+#[cfg_attr(not(feature = "python"), allow(dead_code))]
+pub(crate) fn residual_blocks(flat: &[f64]) -> Result<Vec<[[f64; 4]; 4]>> {
+    if !flat.len().is_multiple_of(16) {
+        return Err(Error::param(
+            "track.modes.residual",
+            format!("expected 16 entries per element, got {}", flat.len()),
+        ));
+    }
+    Ok(flat
+        .chunks_exact(16)
+        .map(|b| std::array::from_fn(|i| std::array::from_fn(|j| b[4 * i + j])))
+        .collect())
+}
+
+/// [`RailModes::local`] from its (n_el, 7) entries flattened in C order.
+#[cfg_attr(not(feature = "python"), allow(dead_code))]
+pub(crate) fn local_polynomials(flat: &[f64]) -> Result<Vec<[f64; 7]>> {
+    if !flat.len().is_multiple_of(7) {
+        return Err(Error::param(
+            "track.modes.local",
+            format!("expected 7 entries per element, got {}", flat.len()),
+        ));
+    }
+    Ok(flat
+        .chunks_exact(7)
+        .map(|q| std::array::from_fn(|k| q[k]))
+        .collect())
+}

@@ -319,7 +319,7 @@ impl Observer for Selected<'_> {
 }
 
 /// The full recording (every series, every sample); a [`Series`] made for a partial
-/// [`Recording`] records through [`Model::record`] instead (as an observer it then stores
+/// [`Recording`] records through [`crate::model::Model::record`] instead (as an observer it then stores
 /// nothing).
 impl Observer for Series {
     #[inline(always)]

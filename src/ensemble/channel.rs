@@ -4,7 +4,7 @@
 use crate::error::{Error, Result};
 use crate::model::Sample;
 
-/// The outputs analysed in bands, in the order of [`Outcome::band_levels`].
+/// The outputs analysed in bands, in the order of [`super::Outcome::band_levels`].
 pub const BAND_OUTPUTS: [&str; 4] = [
     "vertical_force",
     "lateral_force",

@@ -1,20 +1,20 @@
 //! Classical fixed-step fourth-order Runge-Kutta over the whole state (section 5), with
 //! loss-of-contact handling (through the contact laws) and instability detection.
 //!
-//! The roughness is given sampled at the step, r[i] at t = i dt; the stages at t + dt/2 use the
-//! linear interpolation (r[i] + r[i+1]) / 2. Sample i of every output is the state at t_i and the
-//! forces computed from it with r[i] -- exactly the first RK4 stage of step i, so recording costs
-//! nothing extra. The loop allocates nothing: the stage buffers live in [`Workspace`].
+//! The roughness is given sampled at the step, `r[i]` at t = i dt; the stages at t + dt/2 use the
+//! linear interpolation `(r[i] + r[i+1]) / 2`. Sample i of every output is the state at t_i and
+//! the forces computed from it with `r[i]` -- exactly the first RK4 stage of step i, so recording
+//! costs nothing extra. The loop allocates nothing: the stage buffers live in [`Workspace`].
 //!
 //! Here: the run's options, workspace and input checks, [`Model::run`] (which picks the loop of
 //! the model's track realisation), [`Model::simulate`] and [`Model::record`]. The loops, each
-//! built on the one RK4 stage chain of [`crate::step`]: `companion.rs` (the paper's companion
+//! built on the one RK4 stage chain of `crate::step`: `companion.rs` (the paper's companion
 //! blocks, stepped as part of the RK4 state) and `modal.rs` (the modal track in closed form, also
 //! the loop of the moving contact, [`crate::moving`]).
 //!
 //! `impl Model` blocks: running is here and in the two loop files; the model itself is in
 //! [`crate::model`], the batched run in [`crate::batch`], the stability check in
-//! [`crate::stability`], the sample guard in [`crate::step`].
+//! [`crate::stability`], the sample guard in `crate::step`.
 
 use crate::error::{positive, Error, Result};
 use crate::model::{Dynamics, Model};

@@ -229,11 +229,6 @@ mod tests {
         );
         assert!(!e.is_input() && e.parameter().is_none());
         assert!(probe::<f64>(usize::MAX, "x").is_err());
-        let series = crate::record::Series::new(usize::MAX / 2, &Default::default());
-        assert!(
-            matches!(series, Err(Error::OutOfMemory { .. })),
-            "{series:?}"
-        );
         assert_eq!(try_filled(3, 1.5, "ok").unwrap(), vec![1.5; 3]);
         assert!(try_zeroed::<f64>(1usize << 60, "x").is_err());
         assert_eq!(try_zeroed::<f64>(4, "ok").unwrap(), vec![0.0; 4]);

@@ -346,3 +346,19 @@ impl Observer for Series {
         self.filled = i + 1;
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A series too long for the memory is an error, not an abort (as the buffers of
+    /// `crate::error`).
+    #[test]
+    fn impossible_series_are_errors_not_aborts() {
+        let series = Series::new(usize::MAX / 2, &Default::default());
+        assert!(
+            matches!(series, Err(Error::OutOfMemory { .. })),
+            "{series:?}"
+        );
+    }
+}

@@ -355,25 +355,7 @@ impl Model {
             v.store(a);
         }
         let xm = xm_a;
-        for l in 0..BATCH {
-            if live & (1 << l) == 0 {
-                continue;
-            }
-            // The scalar kernel's last check: the first non-finite state, in its layout.
-            let bad = xt
-                .iter()
-                .map(|v| v[l])
-                .chain(xm.iter().map(|v| v[l]))
-                .position(|v| !v.is_finite());
-            if let Some(j) = bad {
-                errors[l] = Some(Error::Diverged {
-                    time: steps as f64 * dt,
-                    step: steps,
-                    reason: format!("state {j} is not finite"),
-                });
-                live &= !(1 << l);
-            }
-        }
+        non_finite_states(xt, &xm, steps, dt, &mut live, errors);
         for (v, m) in xmb.iter_mut().zip(&xm) {
             *v = *m;
         }
@@ -478,5 +460,36 @@ impl<S: LaneVector, O: BatchObserver> Stages for LaneStages<'_, S, O> {
     fn after(&mut self, k: usize) {
         self.piece(3 * k + 1);
         const _: () = assert!(PASS_PIECES == 11);
+    }
+}
+
+/// The scalar kernel's last check on each live lane after `steps` steps: the first non-finite
+/// state (track `xt`, then wheel and small mass `xm`, in its layout) is the lane's
+/// [`Error::Diverged`], and takes it out of `live`.
+fn non_finite_states(
+    xt: &[[f64; BATCH]],
+    xm: &[[f64; BATCH]; 6],
+    steps: usize,
+    dt: f64,
+    live: &mut u32,
+    errors: &mut [Option<Error>; BATCH],
+) {
+    for l in 0..BATCH {
+        if *live & (1 << l) == 0 {
+            continue;
+        }
+        let bad = xt
+            .iter()
+            .map(|v| v[l])
+            .chain(xm.iter().map(|v| v[l]))
+            .position(|v| !v.is_finite());
+        if let Some(j) = bad {
+            errors[l] = Some(Error::Diverged {
+                time: steps as f64 * dt,
+                step: steps,
+                reason: format!("state {j} is not finite"),
+            });
+            *live &= !(1 << l);
+        }
     }
 }

@@ -6,12 +6,16 @@ conventions are in ``docs/model.md``.  The stepping runs in the Rust kernel with
 
 from __future__ import annotations
 
+import contextvars
+import warnings
+
 import numpy as np
 
 from .. import _core
 from .. import _validation as validation
 from ..paper import SETTLE, SPEED
 from ..track.discrete import DiscreteTrack
+from ..track.model import BAND_ENERGY_LIMIT, TrackModel, band_energy_fraction
 from ._kernel import (
     checked_every,
     checked_outputs,
@@ -25,6 +29,32 @@ from ._kernel import (
 from .result import SimulationResult, settle_index
 
 __all__ = ["simulate", "stable_time_step"]
+
+
+#: False in a thread that checks the band itself (:func:`wheelrail.impact_study` warns once for
+#: all its speeds instead of once per run).
+BAND_CHECK: contextvars.ContextVar[bool] = contextvars.ContextVar("band_check", default=True)
+
+
+def band_message(what: str, fraction: float, band, where: str = "") -> str:
+    """The text of the below-the-band warning (shared with :func:`wheelrail.impact_study`)."""
+    return (
+        f"{what} puts {fraction:.1%} of its variance below {band[0]:g} Hz{where}, outside the "
+        f"band the track model was fitted over ({band[0]:g}-{band[1]:g} Hz; more than "
+        f"{BAND_ENERGY_LIMIT:.0%} is significant): there the model is the fit's extrapolation, "
+        "not the track; use TrackModel.static_exact() (valid from 0 Hz) or a DiscreteTrack"
+    )
+
+
+def _check_band(r: np.ndarray, dt: float, track) -> None:
+    """Warn if the roughness has more than :data:`BAND_ENERGY_LIMIT` of its variance below the
+    band of a continuous track fitted above 0 Hz (one rfft; nothing to do otherwise)."""
+    band = getattr(track, "band", None)
+    if band is None or band[0] <= 0.0 or not BAND_CHECK.get() or not dt > 0.0:
+        return
+    fraction = band_energy_fraction(r, dt, band[0])
+    if fraction > BAND_ENERGY_LIMIT:
+        warnings.warn(band_message("the roughness", fraction, band), UserWarning, stacklevel=3)
 
 
 def simulate(
@@ -75,6 +105,11 @@ def simulate(
         finite track's causal modes up to :data:`wheelrail.track.moving.MOVING_FMAX` with the static
         residual of the rest, the shapes evaluated at the moving contact; the lateral, cross and
         torsional receptances stay Table 2's; ``docs/discrete.md``, "The moving wheel").
+        A :class:`~wheelrail.TrackModel` is valid over its ``band``: a roughness with more than
+        1 % of its variance (:data:`wheelrail.track.model.BAND_ENERGY_LIMIT`) below the band's
+        lower edge gives a ``UserWarning`` (Table 2's band starts at 50 Hz; use
+        :meth:`TrackModel.static_exact() <wheelrail.TrackModel.static_exact>`, valid from 0 Hz,
+        for long-wavelength input).
         The modes are solved on the first call and cached on the track object: use
         :meth:`DiscreteTrack.for_moving_wheel()
         <wheelrail.track.discrete.DiscreteTrack.for_moving_wheel>`
@@ -177,6 +212,8 @@ def simulate(
         return simulate_discrete(
             r, dt, args, discrete, wheel, contact, limit, names, every, settle, position, moving
         )
+    if isinstance(track, TrackModel):
+        _check_band(r, dt, track)
     return _simulate_continuous(r, dt, args, track, wheel, contact, limit, names, every, settle)
 
 

@@ -10,6 +10,7 @@ displacements.  What such a study shows for a wheel flat: ``docs/impacts.md``.
 
 from __future__ import annotations
 
+import warnings
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
@@ -439,12 +440,18 @@ def _checked_arguments(
 def _impact_row(drive, speed, dt, load, offset, lead, tail, landing, options) -> tuple:
     """One speed of :func:`impact_study`: its run (the step halved up to :data:`RETRIES` times
     if the kernel's stability check stops it) tabulated as the study's row."""
-    from ..simulation.run import simulate
+    from ..simulation.run import BAND_CHECK, simulate
+    from ..track.model import band_energy_fraction
 
+    BAND_CHECK.set(False)  # this thread's runs: impact_study warns once for all speeds
     h = _step_rule(dt, speed, load, offset, options)
     placed = _placed(options, landing, speed, lead)
+    band = getattr(options.get("track"), "band", None)
+    below = 0.0
     for attempt in range(RETRIES + 1):
         r = _series(drive, speed, h, lead, tail)
+        if band is not None and band[0] > 0.0 and attempt == 0:
+            below = band_energy_fraction(r, h, band[0])
         try:
             res = simulate(r, h, load=load, offset=offset, speed=speed, **placed)
             break
@@ -467,6 +474,7 @@ def _impact_row(drive, speed, dt, load, offset, lead, tail, landing, options) ->
         float(x_r.max()),
         float(np.abs(y_r).max()),
         h,
+        below,
     )
 
 
@@ -527,6 +535,12 @@ def impact_study(
         None.
     **simulate_options
         Passed to :func:`wheelrail.simulate` (``lateral``, ``track``, ``wheel``, ``contact``).
+        ``track`` defaults to :meth:`TrackModel.static_exact() <wheelrail.TrackModel.static_exact>`,
+        the continuous track valid from 0 Hz (a defect's trajectory has much of its energy below
+        Table 2's 50 Hz; ``docs/impacts.md``).  On a track model whose band starts above 0 Hz
+        (e.g. ``TrackModel.paper()``) a ``UserWarning`` names the largest fraction of the
+        trajectory's variance below the band when it exceeds 1 % at any speed
+        (:func:`wheelrail.track.model.band_energy_fraction` of the series each speed runs).
 
     Returns
     -------
@@ -550,11 +564,15 @@ def impact_study(
     >>> study.impacts.tolist()
     [0, 1]
     """
-    from ..simulation.run import simulate
+    from ..simulation.run import band_message, simulate
+    from ..track.model import BAND_ENERGY_LIMIT, TrackModel
 
     v, workers, trajectory, wheel_radius = _checked_arguments(
         defect, speeds, dt, lead, tail, workers, trajectory, wheel_radius, simulate_options
     )
+    if simulate_options.get("track") is None:
+        # a defect's trajectory reaches down to 0 Hz: the track model valid there
+        simulate_options["track"] = TrackModel.static_exact()
     drive = defect.trajectory(wheel_radius) if trajectory else defect
     _changes(drive)
     # the argument checks and the static state once, on smooth rail (fails fast on bad options)
@@ -574,11 +592,28 @@ def impact_study(
 
     n_workers = workers or min(available_cores(), v.size)
     if n_workers == 1:
-        rows = [one(s) for s in v]
+        # in a thread of its own, so that the band switch of _impact_row stays there
+        with ThreadPoolExecutor(max_workers=1) as pool:
+            rows = list(pool.map(one, v.tolist()))
     else:
         with ThreadPoolExecutor(max_workers=n_workers) as pool:
             rows = list(pool.map(one, v.tolist()))
     table = np.array([r for r in rows], dtype=float)
+    below = table[:, 8]
+    if np.any(below > BAND_ENERGY_LIMIT):
+        worst = int(np.argmax(below))
+        slow = v[below > BAND_ENERGY_LIMIT]
+        warnings.warn(
+            band_message(
+                "the defect's trajectory",
+                float(below[worst]),
+                simulate_options["track"].band,
+                f" at {v[worst] * 3.6:g} km/h (more than {BAND_ENERGY_LIMIT:.0%} at "
+                f"{slow.size} of {v.size} speeds, {slow.min() * 3.6:g}-{slow.max() * 3.6:g} km/h)",
+            ),
+            UserWarning,
+            stacklevel=2,
+        )
     assert still.rail_vertical is not None and still.rail_lateral is not None  # all outputs kept
     return ImpactStudy(
         speeds=v,

@@ -30,7 +30,16 @@ from .._core import InputError
 from .model import FREQUENCY_SCALE, PAPER_ORDERS, TrackModel, TransferFunction
 from .receptance_csv import read_receptance_csv
 
-__all__ = ["FIT_METHODS", "fit_receptance", "fit_track", "fit_track_csv", "FitQuality"]
+__all__ = [
+    "FIT_METHODS",
+    "STATIC_EXACT_ORDERS",
+    "fit_receptance",
+    "fit_static_exact",
+    "fit_track",
+    "fit_track_csv",
+    "FitQuality",
+    "static_compliances",
+]
 
 #: Fitting methods accepted by :func:`fit_receptance`.
 FIT_METHODS = ("invfreqs", "vector-fitting")
@@ -236,9 +245,10 @@ class _Problem:
     m: int
     n: int
     omega_min: float  # smallest scaled angular frequency
+    dc: float | None = None  # H_hat(0) = b_hat[-1] / a_hat[-1] when the static point is fixed
 
     @classmethod
-    def build(cls, f, H, m, n, w) -> _Problem:
+    def build(cls, f, H, m, n, w, dc_gain=None) -> _Problem:
         keep = w > 0.0
         h0 = float(np.median(np.abs(H[keep])))
         s = 2j * np.pi * f[keep] / FREQUENCY_SCALE
@@ -251,6 +261,7 @@ class _Problem:
             m=m,
             n=n,
             omega_min=float(np.abs(s[0])),
+            dc=None if dc_gain is None else float(dc_gain) / h0,
         )
 
     def powers(self, k: int) -> np.ndarray:
@@ -309,10 +320,17 @@ def _refuse(p: np.ndarray, pr: _Problem, name: str, method: str):
 
 
 def _numerator_fixed_a(pr: _Problem, a_hat: np.ndarray) -> np.ndarray:
-    """The weighted least-squares numerator for a fixed denominator (linear in b_hat)."""
+    """The weighted least-squares numerator for a fixed denominator (linear in b_hat); with the
+    static point fixed, b_hat[-1] = dc a_hat[-1] and the other m coefficients are fitted."""
     A = np.polyval(a_hat, pr.s)
     M = (pr.w / A)[:, None] * pr.powers(pr.m)
-    return _lstsq(_ri(M), _ri(pr.w * pr.H))
+    if pr.dc is None:
+        return _lstsq(_ri(M), _ri(pr.w * pr.H))
+    b0 = pr.dc * a_hat[-1]
+    if pr.m == 0:
+        return np.array([b0])
+    rest = _lstsq(_ri(M[:, :-1]), _ri(pr.w * pr.H - M[:, -1] * b0))
+    return np.concatenate((rest, [b0]))
 
 
 def _cost(pr: _Problem, b_hat, a_hat) -> float:
@@ -327,10 +345,18 @@ def _sk_step(pr: _Problem, a_prev: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     g = pr.w / np.maximum(np.abs(np.polyval(a_prev, pr.s)), _TINY)
     Sb = pr.powers(m)
     Sa = pr.powers(n)
+    if pr.dc is not None:
+        # B(0) = dc A(0): the constant numerator term is dc a_n, so a_n's column gains dc
+        Sa = Sa.astype(complex)
+        Sa[:, -1] = 1.0 - pr.dc / pr.H
+        Sb = Sb[:, :-1]
     M = np.hstack((Sb, -pr.H[:, None] * Sa[:, 1:])) * g[:, None]
     rhs = g * pr.H * Sa[:, 0]
     x = _lstsq(_ri(M), _ri(rhs))
-    return x[: m + 1], np.concatenate(([1.0], x[m + 1 :]))
+    k = Sb.shape[1]
+    a_hat = np.concatenate(([1.0], x[k:]))
+    b_hat = x[:k] if pr.dc is None else np.concatenate((x[:k], [pr.dc * a_hat[-1]]))
+    return b_hat, a_hat
 
 
 def _invfreqs(pr: _Problem, max_iterations: int | None) -> tuple[np.ndarray, np.ndarray, int]:
@@ -387,6 +413,10 @@ def _gauss_newton(pr: _Problem, b_hat, a_hat, max_iterations):
         B = np.polyval(b_hat, pr.s)
         r = pr.w * (B / A - pr.H)
         J = np.hstack(((pr.w / A)[:, None] * Sb, (-pr.w * B / A**2)[:, None] * Sa))
+        if pr.dc is not None:
+            # b_hat[-1] = dc a_hat[-1]: its column folds into a_n's and is then fixed
+            J[:, -1] += pr.dc * J[:, m]
+            J[:, m] = 0.0
         Jr = _ri(J)
         norms = np.linalg.norm(Jr, axis=0)
         norms[norms == 0.0] = 1.0
@@ -399,6 +429,8 @@ def _gauss_newton(pr: _Problem, b_hat, a_hat, max_iterations):
             dx = (Vt.T @ (sig * g / (sig**2 + lam))) / norms
             b_try = b_hat + dx[: m + 1]
             a_try = np.concatenate(([1.0], a_hat[1:] + dx[m + 1 :]))
+            if pr.dc is not None:
+                b_try[-1] = pr.dc * a_try[-1]
             c_try = _cost(pr, b_try, a_try)
             p_try = np.roots(a_try)
             if c_try < cost and np.max(p_try.real) <= bound and _is_stable(p_try, pr.omega_min):
@@ -542,6 +574,7 @@ def fit_receptance(
     method: str = "invfreqs",
     name: str = "",
     max_iterations: int | None = None,
+    dc_gain: float | None = None,
 ) -> TransferFunction:
     """Fit a receptance with a stable rational transfer function H(s) = B(s) / A(s), eq. (1).
 
@@ -568,6 +601,14 @@ def fit_receptance(
     max_iterations : int, optional
         Cap on the Gauss-Newton steps (``"invfreqs"``) or pole relocations (``"vector-fitting"``);
         default 50 and 30.
+    dc_gain : float, optional
+        The static point H(0) = b_(m+1) / a_n (e.g. the track's static compliance, m/N), imposed
+        exactly: the constant numerator coefficient is tied to the constant denominator
+        coefficient, b_(m+1) = dc_gain a_n, in every step of either method, and the other
+        coefficients are fitted to the data.  A rational H with real coefficients and stable
+        poles is then real at s = 0 and behaves as a stiffness plus viscous damping below the
+        band (``docs/fitting.md``, "The static point").  Default None: H(0) is whatever the fit
+        gives (Table 2's vertical fit is 12 % softer than the track at 0 Hz).
 
     Returns
     -------
@@ -581,7 +622,8 @@ def fit_receptance(
         Bad input, naming the parameter: NaN/inf or non-positive or non-increasing ``f``;
         NaN/inf or zero ``H``; bad ``weights``; fewer (non-zero-weight) points than the
         m + n + 1 unknown coefficients; ``den_order < 1``, ``num_order < 0`` or
-        ``num_order >= den_order``; an unknown ``method``.  Also raised, naming the pole, when
+        ``num_order >= den_order``; an unknown ``method``; a ``dc_gain`` that is not finite
+        and non-zero.  Also raised, naming the pole, when
         the fit cannot be made stable (a pole on the imaginary axis).
 
     Notes
@@ -603,11 +645,21 @@ def fit_receptance(
     >>> tf = fit_receptance(f, Hv, 3, 4)
     >>> tf.fit.max_db < 1e-3
     True
+
+    With the static point fixed (here to the undamped track's static compliance):
+
+    >>> tf = fit_receptance(f, Hv, 3, 4, dc_gain=9.5255e-9)
+    >>> tf.dc_gain
+    9.5255e-09
     """
     f, H, m, n, w = _validate(f, H, num_order, den_order, weights, method)
     if max_iterations is not None:
         max_iterations = _order(max_iterations, "max_iterations", 0)
-    pr = _Problem.build(f, H, m, n, w)
+    if dc_gain is not None:
+        dc_gain = validation.real("dc_gain", dc_gain)
+        if dc_gain == 0.0:
+            raise validation.error("dc_gain", "must be non-zero (a static compliance), got 0")
+    pr = _Problem.build(f, H, m, n, w, dc_gain)
     if method == "invfreqs":
         b_hat, a_hat, iterations = _invfreqs(pr, max_iterations)
     else:
@@ -634,6 +686,7 @@ def fit_track(
     method: str = "invfreqs",
     weights=None,
     realisation: str = "modal",
+    dc_gains=None,
 ) -> TrackModel:
     """Fit the four track receptances at the contact point and return a :class:`TrackModel`.
 
@@ -655,11 +708,17 @@ def fit_track(
         Weights shared by the four fits; default 1/|alpha| for each.
     realisation : {"companion", "modal"}
         Passed to :class:`TrackModel`.
+    dc_gains : sequence of four float or None, optional
+        Static points H(0) for (H_v, H_ll, H_lt, H_tt), each imposed exactly as
+        :func:`fit_receptance`'s ``dc_gain`` (None leaves that one free).  Default None: none.
 
     Returns
     -------
     TrackModel
-        Each transfer function carries its :class:`FitQuality` in ``.fit``.
+        Each transfer function carries its :class:`FitQuality` in ``.fit``.  Its
+        :attr:`~TrackModel.band` is the range of the fitted frequencies (non-zero weight),
+        (f_min, f_max) Hz, or (0, f_max) when all four static points are given: the model is then
+        exact at 0 Hz and, between 0 Hz and f_min, a stiffness plus viscous damping.
 
     Raises
     ------
@@ -678,7 +737,22 @@ def fit_track(
     [4, 8, 10, 14]
     >>> bool(max(tf.fit.max_db for tf in track.transfer_functions()) < 0.01)
     True
+    >>> track.band
+    (50.0, 5000.0)
     """
+    if dc_gains is None:
+        statics = [None] * 4
+    else:
+        try:
+            statics = list(dc_gains)
+        except TypeError:
+            raise validation.error(
+                "dc_gains", f"expected four static compliances (or None), got {dc_gains!r}"
+            ) from None
+        if len(statics) != 4:
+            raise validation.error(
+                "dc_gains", f"expected four static compliances (or None), got {dc_gains!r}"
+            )
     try:
         pairs = [tuple(o) for o in orders]
     except TypeError:
@@ -694,17 +768,24 @@ def fit_track(
     fitted = []
     for i, (track_name, (label, H), (m, n)) in enumerate(zip(_TRACK_NAMES, data, pairs)):
         try:
-            tf = fit_receptance(f, H, m, n, weights=weights, method=method, name=track_name)
+            tf = fit_receptance(
+                f, H, m, n, weights=weights, method=method, name=track_name, dc_gain=statics[i]
+            )
         except InputError as err:
             # name the argument of fit_track, not of fit_receptance
             if err.parameter == "H":
                 raise validation.error(label, f"{err.reason} ({track_name} receptance)") from None
             if err.parameter in ("num_order", "den_order"):
                 raise validation.error(f"orders[{i}]", f"{err} (the {track_name} model)") from None
+            if err.parameter == "dc_gain":
+                raise validation.error(f"dc_gains[{i}]", f"{err.reason} ({track_name})") from None
             raise
         fitted.append(tf)
     v, ll, lt, tt = fitted
-    return TrackModel(v, ll, lt, tt, realisation=realisation)
+    lo = min(tf.fit.band[0] for tf in fitted)
+    hi = max(tf.fit.band[1] for tf in fitted)
+    band = (0.0 if all(g is not None for g in statics) else lo, hi)
+    return TrackModel(v, ll, lt, tt, realisation=realisation, band=band)
 
 
 def fit_track_csv(
@@ -767,4 +848,77 @@ def fit_track_csv(
     f, *alphas = read_receptance_csv(path)
     return fit_track(
         f, *alphas, orders=orders, method=method, weights=weights, realisation=realisation
+    )
+
+
+#: The frequencies of :meth:`TrackModel.static_exact`'s fit, Hz: Table 2's band, log-spaced.
+STATIC_EXACT_FREQUENCIES = (50.0, 5000.0, 400)
+
+
+#: Its orders (m, n) for (H_v, H_ll, H_lt, H_tt): Table 2's, but (10, 11) for the cross
+#: receptance (1.3 dB largest error against the physical one where (9, 10) leaves 2.3 dB, and a
+#: lateral block closer to passive below the band; ``docs/fitting.md``).
+STATIC_EXACT_ORDERS = ((3, 4), (7, 8), (10, 11), (13, 14))
+
+
+def static_compliances(params=None) -> tuple[float, float, float, float]:
+    """The physical track's static compliances (H_v, H_ll, H_lt, H_tt)(0), undamped.
+
+    The f -> 0 limits of :func:`~wheelrail.track.receptance.vertical_receptance` and
+    :func:`~wheelrail.track.receptance.lateral_receptances` (section 2, Table 1) with the loss
+    factors taken to zero: evaluated at 1 mHz with loss factors 1e-9 (the mass terms are then
+    1e-10 of the stiffness terms and the hysteretic parts 1e-9: the values are the static ones to
+    better than 1e-7).  With hysteretic damping, k (1 + i eta), the damped limit is complex
+    (the static stiffness is k; a causal model's static point is real), so the undamped value is
+    the static compliance.  m/N, m/N, rad/N, rad/(N m).
+
+    Examples
+    --------
+    >>> [float(f"{c:.4g}") for c in static_compliances()]   # Table 1
+    [9.525e-09, 3.946e-08, 1.642e-07, 2.045e-06]
+    """
+    from .receptance import TrackParameters, lateral_receptances, vertical_receptance
+
+    p = TrackParameters() if params is None else params
+    p = p.replace(eta_r=1e-9, eta_p=1e-9, eta_b=1e-9)
+    f = np.array([1e-3])
+    v = vertical_receptance(f, p)
+    ll, lt, tt = lateral_receptances(f, p)
+    return tuple(float(np.real(x[0])) for x in (v, ll, lt, tt))  # type: ignore[return-value]
+
+
+def fit_static_exact(params=None, *, realisation: str = "modal") -> TrackModel:
+    """Fit the track model of :meth:`TrackModel.static_exact` (the recipe of its coefficients).
+
+    The four physical receptances of section 2 (Table 1, hysteretic damping) over 50-5000 Hz,
+    400 log-spaced points, fitted by vector fitting at :data:`STATIC_EXACT_ORDERS` (Table 2's,
+    one higher for the cross receptance) with each static point
+    fixed to the undamped physical static compliance (:func:`static_compliances`).  Takes about
+    0.3 s; :meth:`TrackModel.static_exact` ships the result for Table 1.
+
+    Parameters
+    ----------
+    params : TrackParameters, optional
+        Track parameters; Table 1 if omitted.
+    realisation : {"companion", "modal"}
+        As for :class:`TrackModel`.
+
+    Returns
+    -------
+    TrackModel
+        With ``band == (0.0, 5000.0)``.
+    """
+    from .receptance import TrackParameters, lateral_receptances, vertical_receptance
+
+    p = TrackParameters() if params is None else params
+    lo, hi, n = STATIC_EXACT_FREQUENCIES
+    f = np.geomspace(lo, hi, n)
+    alphas = (vertical_receptance(f, p), *lateral_receptances(f, p))
+    return fit_track(
+        f,
+        *alphas,
+        orders=STATIC_EXACT_ORDERS,
+        method="vector-fitting",
+        realisation=realisation,
+        dc_gains=static_compliances(p),
     )

@@ -16,7 +16,17 @@ from .. import _validation as validation
 from ..paper import TABLE2
 from .receptance_csv import write_receptance_csv
 
-__all__ = ["FREQUENCY_SCALE", "PAPER_ORDERS", "REALISATIONS", "TrackModel", "TransferFunction"]
+__all__ = [
+    "BAND_ENERGY_LIMIT",
+    "FREQUENCY_SCALE",
+    "PAPER_BAND",
+    "PAPER_ORDERS",
+    "REALISATIONS",
+    "STATIC_EXACT_BAND",
+    "TrackModel",
+    "TransferFunction",
+    "band_energy_fraction",
+]
 
 #: Frequency scale (rad/s) used to condition polynomial evaluation and root finding: the Table 2
 #: coefficients span 1e-6 ... 1e55, which s / omega_0 with omega_0 = 2 pi 1 kHz brings near 1.
@@ -190,6 +200,187 @@ class TransferFunction:
 _NAMES = ("vertical", "lateral", "cross", "torsional")
 
 
+#: The band of Table 2's fits, Hz (section 3: the receptances were fitted over 50-5000 Hz).
+PAPER_BAND = (50.0, 5000.0)
+
+
+#: The band of :meth:`TrackModel.static_exact`, Hz: exact at 0 Hz, fitted over 50-5000 Hz.
+STATIC_EXACT_BAND = (0.0, 5000.0)
+
+
+# TrackModel.static_exact()'s coefficients (b highest power first, monic a), as computed by
+# wheelrail.track.fitting.fit_static_exact() for Table 1 (tests/test_track_dc.py recomputes them):
+# shipped so that neither `import wheelrail` nor the first call pays for the ~3 s fit.
+_STATIC_EXACT = {
+    "vertical": (
+        (
+            3.5428738214417457e-06,
+            0.017698077284138636,
+            23.672288908995785,
+            37540.413148024374,
+        ),
+        (
+            1.0,
+            1929.8856793157304,
+            12418924.133595018,
+            8262012734.758329,
+            3941062916180.707,
+        ),
+    ),
+    "lateral": (
+        (
+            5.909595399941778e-06,
+            0.22811663465388848,
+            1682.9808669358817,
+            19653067.15245446,
+            77984246163.22452,
+            133938018122229.05,
+            2.3179403805489606e17,
+            4.466452055888616e19,
+        ),
+        (
+            1.0,
+            16104.271750406,
+            135079665.38215673,
+            1299438448157.3135,
+            3078879020501315.5,
+            8.140979907755602e18,
+            7.287892725748054e21,
+            6.289537999674889e24,
+            1.1318412859281467e27,
+        ),
+    ),
+    "cross": (
+        (
+            2.7417253581117725e-05,
+            2.5376396176051186,
+            57024.50910292492,
+            3032273986.9854417,
+            34396724428625.812,
+            1.0013558780336604e18,
+            6.451706224811682e21,
+            5.916670262846205e25,
+            2.5199562903035167e29,
+            3.2171230909890304e32,
+            5.884681475787514e35,
+        ),
+        (
+            1.0,
+            38024.422892495626,
+            1445568099.096668,
+            37924688157329.93,
+            5.915941229973203e17,
+            1.065042182872842e22,
+            6.104598881877024e25,
+            6.818877778633645e29,
+            1.3025293475322475e33,
+            4.489056781755981e36,
+            2.9662751580754455e39,
+            3.5834608501817113e42,
+        ),
+    ),
+    "torsional": (
+        (
+            0.013322470274439058,
+            510.79635755418667,
+            21631579.130264893,
+            477362679667.71027,
+            1.0211304050916872e16,
+            1.2695390743734649e20,
+            1.5789650785844123e24,
+            1.0612439923537537e28,
+            7.94666689787916e31,
+            2.3932545585807123e35,
+            7.855903870229399e38,
+            7.343143776675146e41,
+            9.245970003152368e44,
+            1.002366911206352e47,
+        ),
+        (
+            1.0,
+            45027.78895988784,
+            1712760412.7600505,
+            53022560987223.35,
+            9.075372059524339e17,
+            1.9475662833848745e22,
+            1.6936172941873046e26,
+            2.3294239830192477e30,
+            1.07049887288581e34,
+            9.236129644579643e37,
+            1.6577135577555145e41,
+            5.510368496066862e44,
+            3.953076876346006e47,
+            4.5522271567779336e50,
+            4.900575213199726e52,
+        ),
+    ),
+}
+
+
+#: A run warns when more than this fraction of the excitation's variance (mean removed) lies
+#: below the track model's fitted band (:func:`band_energy_fraction`).
+BAND_ENERGY_LIMIT = 0.01
+
+
+def _band(value) -> tuple[float, float]:
+    try:
+        lo, hi = (float(x) for x in value)
+    except (TypeError, ValueError):
+        raise validation.error(
+            "track.band", f"expected (f_lo, f_hi) in Hz or None, got {value!r}"
+        ) from None
+    if not (np.isfinite(lo) and np.isfinite(hi) and 0.0 <= lo < hi):
+        raise validation.error(
+            "track.band", f"expected finite 0 <= f_lo < f_hi (Hz), got {value!r}"
+        )
+    return (lo, hi)
+
+
+#: :func:`band_energy_fraction` averages blocks of about 1 / (this x f_lo) s before its FFT.
+_DECIMATION = 40.0
+
+
+def band_energy_fraction(series, dt: float, f_lo: float) -> float:
+    """The fraction of a sampled series' variance at frequencies 0 < f < ``f_lo`` (Hz).
+
+    The periodogram of the series with its mean removed (Parseval: the bins below ``f_lo``,
+    one-sided bins counted twice, over the series' sum of squares); 0 for a constant series.
+    For speed the series is first averaged over blocks of q = floor(1 / (40 f_lo dt)) samples
+    and one real FFT taken of the block means: below ``f_lo`` the block average passes more
+    than 99.7 % of the power, and what it folds down from higher frequencies is at most
+    sinc^2 ~ (1/40)^2 = 6e-4 of their power (a few 1e-4 of the variance), so the fraction is the
+    full-rate periodogram's to about 0.1 percentage point (``docs/receptance.md``, "Which track
+    model").  On the paper's case (55001 samples at 2 us) it takes ~0.05 ms, under 1 % of a
+    :func:`wheelrail.simulate` run, which compares it with :data:`BAND_ENERGY_LIMIT` for a
+    roughness on a track fitted above ``f_lo``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> t = np.arange(100000) * 1e-5                    # 1 s at 100 kHz
+    >>> x = np.sin(2 * np.pi * 20 * t) + np.sin(2 * np.pi * 200 * t)
+    >>> round(band_energy_fraction(x, 1e-5, 50.0), 2)   # half the variance is at 20 Hz
+    0.5
+    """
+    x = np.asarray(series, dtype=np.float64)
+    if x.size < 2:
+        return 0.0
+    x = x - x.mean()
+    total = float(np.dot(x, x))
+    if total <= 0.0:
+        return 0.0
+    q = max(1, int(1.0 / (_DECIMATION * f_lo * dt)))
+    m = x.size // q
+    if m < 2:
+        q, m = 1, x.size
+    y = x[: m * q].reshape(m, q).mean(axis=1)
+    Y = np.fft.rfft(y)
+    p = Y.real**2 + Y.imag**2
+    k = int(np.ceil(f_lo * m * q * dt))  # bins j / (m q dt) < f_lo
+    k = min(k, (m + 1) // 2)  # bins below Nyquist (counted twice)
+    return min(1.0, 2.0 * q * float(p[1:k].sum()) / (m * total))
+
+
 @dataclass(frozen=True, eq=False)
 class TrackModel:
     """The four track transfer functions at the contact point, section 3.
@@ -208,12 +399,22 @@ class TrackModel:
         How the kernel realises each transfer function in the time domain: the paper's companion
         form eq. (3), or the real block-diagonal modal form from poles and residues (default;
         better conditioned, the same response).
+    band : (float, float) or None
+        (f_lo, f_hi), Hz: the band the transfer functions were fitted over and are valid in
+        (f_lo = 0 for a model whose static point is exact, :meth:`static_exact`).  Table 2's is
+        (50, 5000); :func:`~wheelrail.track.fitting.fit_track` records the range of its
+        frequencies; None (default for a model built by hand) means unknown.
+        :func:`wheelrail.simulate`
+        and :func:`wheelrail.impact_study` warn when the excitation puts more than
+        :data:`BAND_ENERGY_LIMIT` of its variance below f_lo.
 
     Examples
     --------
     >>> track = TrackModel.paper()
     >>> [tf.order for tf in track.transfer_functions()], track.realisation
     ([4, 8, 10, 14], 'modal')
+    >>> track.band
+    (50.0, 5000.0)
     >>> track.replace(realisation="companion").realisation
     'companion'
     """
@@ -223,6 +424,7 @@ class TrackModel:
     cross: TransferFunction
     torsional: TransferFunction
     realisation: str = "modal"
+    band: tuple[float, float] | None = None
 
     def __post_init__(self):
         for name in _NAMES:
@@ -239,6 +441,8 @@ class TrackModel:
             raise validation.error(
                 "track.realisation", f"expected one of {REALISATIONS}, got {self.realisation!r}"
             )
+        if self.band is not None:
+            object.__setattr__(self, "band", _band(self.band))
 
     @classmethod
     def paper(cls, realisation: str = "modal") -> TrackModel:
@@ -246,11 +450,52 @@ class TrackModel:
         v, ll, lt, tt = (
             TransferFunction.from_table(TABLE2[k]["b"], TABLE2[k]["a"], name=k) for k in _NAMES
         )
-        return cls(v, ll, lt, tt, realisation=realisation)
+        return cls(v, ll, lt, tt, realisation=realisation, band=PAPER_BAND)
+
+    @classmethod
+    def static_exact(cls, realisation: str = "modal") -> TrackModel:
+        """The track model valid from 0 Hz: Table 1's physical track fitted with its static
+        compliance exact.
+
+        The four physical receptances of section 2 (:func:`~wheelrail.track.receptance.
+        vertical_receptance`, :func:`~wheelrail.track.receptance.lateral_receptances`, Table 1)
+        fitted over 50-5000 Hz by vector fitting, at Table 2's orders ((10, 11) for the cross
+        receptance), with each static point H(0) fixed to the undamped physical track's static
+        compliance (:func:`~wheelrail.track.fitting.static_compliances`; vertical 9.525e-9 m/N,
+        where Table 2's fit gives 1.063e-8).  Below 50 Hz it is a stiffness plus viscous
+        damping (real, stable poles and a real H(0): no hysteretic DC phase).  Over 50-5000 Hz it
+        is as close to the physical receptances as Table 2 (vertical 0.62 dB rms, 1.5 dB at
+        most, against Table 2's 0.77 and 2.6 dB).  ``band`` is (0, 5000).  Use it for
+        excitation below 50 Hz: long-wavelength defects, impacts at low speed
+        (:func:`wheelrail.impact_study`'s default); ``docs/receptance.md``, "Which track model".
+
+        The coefficients are shipped (the recipe is
+        :func:`~wheelrail.track.fitting.fit_static_exact`).
+
+        Parameters
+        ----------
+        realisation : {"companion", "modal"}
+            As for :class:`TrackModel`.
+
+        Examples
+        --------
+        >>> track = TrackModel.static_exact()
+        >>> track.band, [tf.order for tf in track.transfer_functions()]
+        ((0.0, 5000.0), [4, 8, 11, 14])
+        >>> f"{track.vertical.dc_gain:.4g} m/N"          # the undamped track's 9.525e-9
+        '9.525e-09 m/N'
+        >>> f"{TrackModel.paper().vertical.dc_gain:.4g} m/N"   # Table 2's, 12 % softer
+        '1.063e-08 m/N'
+        """
+        v, ll, lt, tt = (
+            TransferFunction(np.array(b), np.array(a), name=k)
+            for k, (b, a) in ((k, _STATIC_EXACT[k]) for k in _NAMES)
+        )
+        return cls(v, ll, lt, tt, realisation=realisation, band=STATIC_EXACT_BAND)
 
     def replace(self, **changes) -> TrackModel:
         """Return a copy with the named fields changed."""
-        fields = {k: getattr(self, k) for k in (*_NAMES, "realisation")}
+        fields = {k: getattr(self, k) for k in (*_NAMES, "realisation", "band")}
         fields.update(changes)
         return TrackModel(**fields)
 

@@ -316,7 +316,8 @@ def add_model_options(
     t.add_argument(
         "--track", metavar="FILE", default=None,
         help="receptance CSV (wheelrail.track.fitting.fit_track_csv layout) to fit the track model "
-        "to, with the paper's orders (default: the paper's Table 2 models)",
+        "to, with the paper's orders (default: the paper's Table 2 models; for impact, "
+        "TrackModel.static_exact(), the track model valid from 0 Hz)",
     )  # fmt: skip
     t.add_argument(
         "--realisation", choices=REALISATIONS, default="modal",
@@ -376,6 +377,9 @@ def model_from_args(args: argparse.Namespace) -> dict:
             )
         end = {} if args.end_bays is None else {"end_bays": args.end_bays}
         track = DiscreteTrack.for_moving_wheel(n_bays=sleepers, **end)
+    elif args.track is None and getattr(args, "command", None) == "impact":
+        # a defect's trajectory reaches down to 0 Hz, below Table 2's band (impact_study's default)
+        track = TrackModel.static_exact(realisation=args.realisation)
     elif args.track is None:
         track = TrackModel.paper(realisation=args.realisation)
     else:

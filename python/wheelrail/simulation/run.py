@@ -212,9 +212,10 @@ def simulate(
         return simulate_discrete(
             r, dt, args, discrete, wheel, contact, limit, names, every, settle, position, moving
         )
-    if isinstance(track, TrackModel):
+    result = _simulate_continuous(r, dt, args, track, wheel, contact, limit, names, every, settle)
+    if isinstance(track, TrackModel):  # after the run: the kernel has judged the roughness
         _check_band(r, dt, track)
-    return _simulate_continuous(r, dt, args, track, wheel, contact, limit, names, every, settle)
+    return result
 
 
 def _roughness(roughness) -> np.ndarray:

@@ -451,7 +451,7 @@ def _impact_row(drive, speed, dt, load, offset, lead, tail, landing, options) ->
     for attempt in range(RETRIES + 1):
         r = _series(drive, speed, h, lead, tail)
         if band is not None and band[0] > 0.0 and attempt == 0:
-            below = band_energy_fraction(r, h, band[0])
+            below = band_energy_fraction(r, h, band[0], transient=True)
         try:
             res = simulate(r, h, load=load, offset=offset, speed=speed, **placed)
             break

@@ -649,8 +649,8 @@ def fit_receptance(
     With the static point fixed (here to the undamped track's static compliance):
 
     >>> tf = fit_receptance(f, Hv, 3, 4, dc_gain=9.5255e-9)
-    >>> tf.dc_gain
-    9.5255e-09
+    >>> f"{tf.dc_gain:.5g}"
+    '9.5255e-09'
     """
     f, H, m, n, w = _validate(f, H, num_order, den_order, weights, method)
     if max_iterations is not None:
@@ -907,6 +907,13 @@ def fit_static_exact(params=None, *, realisation: str = "modal") -> TrackModel:
     -------
     TrackModel
         With ``band == (0.0, 5000.0)``.
+
+    Examples
+    --------
+    >>> from wheelrail import TrackModel
+    >>> track = fit_static_exact()                      # doctest: +SKIP
+    >>> track.vertical.dc_gain == TrackModel.static_exact().vertical.dc_gain  # doctest: +SKIP
+    True
     """
     from .receptance import TrackParameters, lateral_receptances, vertical_receptance
 

@@ -340,19 +340,34 @@ def _band(value) -> tuple[float, float]:
 _DECIMATION = 40.0
 
 
-def band_energy_fraction(series, dt: float, f_lo: float) -> float:
-    """The fraction of a sampled series' variance at frequencies 0 < f < ``f_lo`` (Hz).
+def band_energy_fraction(series, dt: float, f_lo: float, *, transient: bool = False) -> float:
+    """The fraction of a sampled series' energy at frequencies below ``f_lo`` (Hz).
 
-    The periodogram of the series with its mean removed (Parseval: the bins below ``f_lo``,
-    one-sided bins counted twice, over the series' sum of squares); 0 for a constant series.
-    For speed the series is first averaged over blocks of q = floor(1 / (40 f_lo dt)) samples
-    and one real FFT taken of the block means: below ``f_lo`` the block average passes more
-    than 99.7 % of the power, and what it folds down from higher frequencies is at most
-    sinc^2 ~ (1/40)^2 = 6e-4 of their power (a few 1e-4 of the variance), so the fraction is the
-    full-rate periodogram's to about 0.1 percentage point (``docs/receptance.md``, "Which track
-    model").  On the paper's case (55001 samples at 2 us) it takes ~0.05 ms, under 1 % of a
-    :func:`wheelrail.simulate` run, which compares it with :data:`BAND_ENERGY_LIMIT` for a
-    roughness on a track fitted above ``f_lo``.
+    Two readings of a record, for the two kinds of excitation:
+
+    ``transient=False`` (a roughness record, :func:`wheelrail.simulate`)
+        The fraction of its variance at 0 < f < ``f_lo``: the Hann-windowed periodogram
+        (one segment of Welch's method; the window removes the jump between the record's ends,
+        which a plain periodogram would read as low-frequency energy) of the series minus its
+        window-weighted mean, with the window sin^2(pi (t + dt/2) / T); the bins j / T with
+        (j + 2) / T < ``f_lo`` (those the window's main lobe, +-2 bins, keeps clear of
+        ``f_lo``), one-sided bins counted twice, over all, by Parseval.  A record shorter than
+        3 / ``f_lo`` resolves nothing below ``f_lo``: 0.
+    ``transient=True`` (a defect's passage from rest to rest, :func:`wheelrail.impact_study`)
+        The fraction of its energy (the integral of r^2, mean kept: the quasi-static part of a
+        dip or a step is the lowest frequency there is) at |f| < ``f_lo``: the FFT of the series
+        zero-padded to at least 8 / ``f_lo`` s, so that the band is resolved however short the
+        passage.
+
+    For speed the series is first averaged over blocks of q = floor(1 / (40 f_lo dt))
+    samples and the FFT taken of the block means: below ``f_lo`` the block average passes more
+    than 99.7 % of the power, what it folds down from higher frequencies is at most
+    sinc^2 ~ (1/40)^2 = 6e-4 of their power, and the window is constant over a block to 1/40 of
+    the record: the fraction is the full-rate one to about 0.1 percentage point.  On the
+    paper's case (55001 samples at 2 us) it takes ~0.04 ms, about 1 % of a
+    :func:`wheelrail.simulate` run.  0 for a series that is constant (``transient=False``) or
+    zero.  The runs compare it with :data:`BAND_ENERGY_LIMIT` (``docs/receptance.md``, "Which
+    track model").
 
     Examples
     --------
@@ -361,23 +376,41 @@ def band_energy_fraction(series, dt: float, f_lo: float) -> float:
     >>> x = np.sin(2 * np.pi * 20 * t) + np.sin(2 * np.pi * 200 * t)
     >>> round(band_energy_fraction(x, 1e-5, 50.0), 2)   # half the variance is at 20 Hz
     0.5
+    >>> pulse = np.exp(-(((t - 0.5) / 2e-3) ** 2))      # a 2 ms bump: broadband
+    >>> round(band_energy_fraction(pulse, 1e-5, 50.0, transient=True), 2)  # erf(...) = 0.47
+    0.47
     """
     x = np.asarray(series, dtype=np.float64)
     if x.size < 2:
-        return 0.0
-    x = x - x.mean()
-    total = float(np.dot(x, x))
-    if total <= 0.0:
         return 0.0
     q = max(1, int(1.0 / (_DECIMATION * f_lo * dt)))
     m = x.size // q
     if m < 2:
         q, m = 1, x.size
-    y = x[: m * q].reshape(m, q).mean(axis=1)
-    Y = np.fft.rfft(y)
-    p = Y.real**2 + Y.imag**2
-    k = int(np.ceil(f_lo * m * q * dt))  # bins j / (m q dt) < f_lo
-    k = min(k, (m + 1) // 2)  # bins below Nyquist (counted twice)
+    xb = x[: m * q].reshape(m, q)
+    s1 = xb.sum(axis=1)
+    s2 = np.einsum("ij,ij->i", xb, xb)
+    if transient:
+        total = float(s2.sum())
+        if not total > 0.0:
+            return 0.0
+        n = max(m, int(np.ceil(8.0 / (f_lo * q * dt))))
+        Y = np.fft.rfft(s1 / q, n=n)
+        p = Y.real**2 + Y.imag**2
+        k = min(int(np.ceil(f_lo * n * q * dt)), (n + 1) // 2)  # bins j / (n q dt) < f_lo
+        low = float(p[0]) + 2.0 * float(p[1:k].sum())
+        return min(1.0, q * low / (n * total))
+    w = np.sin(np.pi * (np.arange(m) + 0.5) / m) ** 2  # Hann, periodic over the record
+    c = float(np.dot(w, s1)) / (q * float(w.sum()))  # the window-weighted mean
+    total = float(np.dot(w * w, s2 - 2.0 * c * s1 + q * c * c))
+    if not total > 0.0:
+        return 0.0
+    U = np.fft.rfft(w * (s1 / q - c))
+    p = U.real**2 + U.imag**2
+    # bins j with (j + 2) / T < f_lo: those the Hann main lobe (+-2 bins) keeps clear of f_lo
+    k = min(int(np.ceil(f_lo * m * q * dt)) - 2, (m + 1) // 2)
+    if k < 2:
+        return 0.0  # the record is too short to resolve anything below f_lo
     return min(1.0, 2.0 * q * float(p[1:k].sum()) / (m * total))
 
 

@@ -356,8 +356,8 @@ def band_energy_fraction(series, dt: float, f_lo: float, *, transient: bool = Fa
     ``transient=True`` (a defect's passage from rest to rest, :func:`wheelrail.impact_study`)
         The fraction of its energy (the integral of r^2, mean kept: the quasi-static part of a
         dip or a step is the lowest frequency there is) at |f| < ``f_lo``: the FFT of the series
-        zero-padded to at least 8 / ``f_lo`` s, so that the band is resolved however short the
-        passage.
+        zero-padded to at least 64 / ``f_lo`` s, so that the band is resolved (to ``f_lo`` / 64)
+        however short the passage.
 
     For speed the series is first averaged over blocks of q = floor(1 / (40 f_lo dt))
     samples and the FFT taken of the block means: below ``f_lo`` the block average passes more
@@ -394,7 +394,7 @@ def band_energy_fraction(series, dt: float, f_lo: float, *, transient: bool = Fa
         total = float(s2.sum())
         if not total > 0.0:
             return 0.0
-        n = max(m, int(np.ceil(8.0 / (f_lo * q * dt))))
+        n = max(m, int(np.ceil(64.0 / (f_lo * q * dt))))  # bins f_lo / 64 apart
         Y = np.fft.rfft(s1 / q, n=n)
         p = Y.real**2 + Y.imag**2
         k = min(int(np.ceil(f_lo * n * q * dt)), (n + 1) // 2)  # bins j / (n q dt) < f_lo

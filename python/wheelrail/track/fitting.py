@@ -782,8 +782,9 @@ def fit_track(
             raise
         fitted.append(tf)
     v, ll, lt, tt = fitted
-    lo = min(tf.fit.band[0] for tf in fitted)
-    hi = max(tf.fit.band[1] for tf in fitted)
+    bands = [tf.fit.band for tf in fitted if isinstance(tf.fit, FitQuality)]
+    lo = min(b[0] for b in bands)
+    hi = max(b[1] for b in bands)
     band = (0.0 if all(g is not None for g in statics) else lo, hi)
     return TrackModel(v, ll, lt, tt, realisation=realisation, band=band)
 

@@ -351,7 +351,11 @@ class Profile:
         dip; the new rail height after a step).
 
         Pass the :meth:`trajectory` rather than the raw profile to drive the point contact
-        (``docs/impacts.md``).  To combine a defect with random roughness, add the two series:
+        (``docs/impacts.md``), on a track model valid down to the series' lowest frequencies:
+        a defect's passage has much of its energy below Table 2's 50 Hz, so use
+        :meth:`TrackModel.static_exact() <wheelrail.TrackModel.static_exact>` (the default of
+        :func:`wheelrail.impact_study`; on ``TrackModel.paper()`` :func:`wheelrail.simulate`
+        warns).  To combine a defect with random roughness, add the two series:
         superposition is an approximation (the trajectory of the sum is not the sum of the
         trajectories, and the contact filter of the roughness assumes a contact patch that an
         impact changes), reasonable where the roughness is small compared with the defect.

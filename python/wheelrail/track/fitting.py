@@ -825,7 +825,8 @@ def fit_track_csv(
     Returns
     -------
     TrackModel
-        Each transfer function carries its fit quality in ``.fit``.
+        Each transfer function carries its fit quality in ``.fit``; ``band`` is the range of
+        the file's frequencies.
 
     Raises
     ------

@@ -11,8 +11,8 @@ import pytest  # noqa: E402
 
 @pytest.fixture(scope="session")
 def moving_track():
-    """The small discrete track of the moving-wheel tests (tests/test_moving.py,
-    tests/test_moving_ensemble.py): 21 bays with 4 graded end bays and 8 elements per bay,
+    """The small discrete track of the moving-wheel tests (tests/track/test_moving.py,
+    tests/studies/test_moving_ensemble.py): 21 bays with 4 graded end bays and 8 elements per bay,
     ~290 causal modes to 15 kHz.  Its eigen-solve (~10 s here) is cached on the object, so
     the modes are solved once per session."""
     from wheelrail.discrete import DiscreteTrack

@@ -126,7 +126,7 @@ def test_workers_chunks_and_processes_do_not_change_a_bit(ens, moving_track):
 
 def test_a_runaway_realisation_is_a_failed_realisation(moving_track):
     # A 0.4 kg small mass puts the small-mass mode's RK4 limit at dt = 2 us near f_v = 220 kN
-    # (tests/test_ensemble.py's FRAGILE case): starting above a sleeper with seed 1,
+    # (tests/studies/test_ensemble.py's FRAGILE case): starting above a sleeper with seed 1,
     # realisations 1-6 of 8 diverge and 0 and 7 complete (measured; the test checks the mix).
     contact = Contact(small_mass=0.4)
     res = ensemble(8, seed=1, track=moving_track, position=0.0, contact=contact, workers=2,

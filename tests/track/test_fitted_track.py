@@ -19,8 +19,9 @@ F = np.geomspace(50.0, 5000.0, 300)
 
 def _sibling(name):
     # pytest runs with --import-mode=importlib, so test modules are not importable by name.
-    path = pathlib.Path(__file__).with_name(f"{name}.py")
-    spec = importlib.util.spec_from_file_location(f"_wheelrail_tests_{name}", path)
+    # (name is a path under tests/, without ".py")
+    path = pathlib.Path(__file__).parents[1] / f"{name}.py"
+    spec = importlib.util.spec_from_file_location(f"_wheelrail_tests_{path.stem}", path)
     mod = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(mod)
     return mod
@@ -65,7 +66,7 @@ def test_fitted_track_runs_and_matches_its_own_transfer_functions():
     # The linear-limit check of test_linear_vs_kernel, on the fitted track: the kernel's measured
     # transfer functions at the multi-sine lines agree with wheelrail.linear on the same
     # TrackModel within 0.05 dB and 0.5 deg (the RK4 budget there is ~0.002 dB).
-    lk = _sibling("test_linear_vs_kernel")
+    lk = _sibling("analysis/test_linear_vs_kernel")
     tm = fitted("invfreqs")
     _, r = lk.multisine()
     measured, _ = lk.measured_kernel(r, offset=0.010, track=tm)

@@ -7,7 +7,7 @@ measured at the lines must agree with ``wheelrail.linear.transfer_functions`` (w
 wheel only through its 2 x 2 contact receptance, :func:`wheelrail.wheel_receptances`) within
 0.05 dB and 0.5 deg, at offsets 0, 10 and 30 mm.
 
-The measurement is that of ``tests/test_linear_vs_kernel.py`` (lines on DFT bins of a 50 ms
+The measurement is that of ``tests/analysis/test_linear_vs_kernel.py`` (lines on DFT bins of a 50 ms
 window, +r/-r half-difference, 30 ms raised-cosine switch-on, 60 ms discarded, Hann window).
 The lines are 5x smaller than there because at delta = 0 the lateral force comes only from the
 mixed mode and is small, so the third-order residue of the contact (~(r/e_0)^2 relative, which
@@ -111,7 +111,7 @@ def test_kernel_matches_linear_model_with_a_flexible_wheel(offset):
     errs = errors(measured, offset)
     print(f"offset {offset * 1e3:.0f} mm: {report(errs)}")
     # measured: <= 0.0006 dB and 0.012 deg (f_v), 0.0018 dB and 0.0007 deg (f_l) at 0, 10 and
-    # 30 mm, the RK4 and interpolation budget of tests/test_linear_vs_kernel.py
+    # 30 mm, the RK4 and interpolation budget of tests/analysis/test_linear_vs_kernel.py
     failed = {k: v for k, v in errs.items() if not (v[0] < DB_TOL and v[1] < DEG_TOL)}
     assert not failed, f"offset {offset * 1e3:.0f} mm: {report(errs)}"
     # The contact point's motion too (what the Hertz law sees).

@@ -73,7 +73,7 @@ def test_simulate_reproduces_the_statistics_of_a_grid_point(res):
         assert stat["contact_loss_fraction"] == np.count_nonzero(~c) / c.size
         assert stat["contact_loss_events"] == np.count_nonzero(c[:-1] & ~c[1:])
         # Sums in another order (the kernel streams, numpy sums pairwise): the bounds of
-        # tests/test_ensemble.py (a few 1e-16 per sum; the variance loses ~10x of that).
+        # tests/studies/test_ensemble.py (a few 1e-16 per sum; the variance loses ~10x of that).
         np.testing.assert_allclose(stat["mean_vertical_force"], fv.mean(), rtol=1e-13)
         np.testing.assert_allclose(stat["rms_vertical_force"], fv.std(), rtol=1e-12)
         np.testing.assert_allclose(stat["rms_lateral_force"], np.sqrt(np.mean(fl**2)), rtol=1e-13)
@@ -82,7 +82,7 @@ def test_simulate_reproduces_the_statistics_of_a_grid_point(res):
             centres, levels = third_octave(x, ens.dt, reference=reference, **window)
             np.testing.assert_array_equal(res.band_centres, centres)
             # Different FFTs (the kernel's complex FFT of pairs, scipy's real FFT): <= 1.4e-10
-            # dB measured in tests/test_ensemble.py; 1e-8 dB still catches one line more or
+            # dB measured in tests/studies/test_ensemble.py; 1e-8 dB still catches one line more or
             # less in a band (> 1e-3 dB).
             np.testing.assert_allclose(res.band_levels[name][idx][i], levels, rtol=0, atol=1e-8)
 
@@ -165,7 +165,7 @@ def test_every_parameter_has_a_unit_and_every_field_is_sweepable():
 # ----------------------------------------------------------------------------- failures
 def test_failures_are_reported_with_their_grid_point():
     # contact.small_mass = 0.4 kg: realisations 1, 2, 3, 4 and 6 of seed 1 diverge
-    # (tests/test_ensemble.py FRAGILE); 1 kg completes.
+    # (tests/studies/test_ensemble.py FRAGILE); 1 kg completes.
     res = sweep({"contact.small_mass": [0.4, 1.0]}, 4, seed=1, streams="common", **SHORT)
     ok = res.statistics["ok"]
     assert not ok[0].all() and ok[1].all()

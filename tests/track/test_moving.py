@@ -242,8 +242,8 @@ def test_paths_into_the_end_zone_and_bad_positions_are_refused(track):
 def test_other_entry_points_refuse_a_discrete_track_clearly(track):
     # The sweeps, stable_time_step and the linear state-space model take a TrackModel: a
     # DiscreteTrack is named, with where it is taken (the ensemble takes it:
-    # tests/test_moving_ensemble.py; transfer_functions at a fixed position:
-    # tests/test_linear_discrete.py).
+    # tests/studies/test_moving_ensemble.py; transfer_functions at a fixed position:
+    # tests/track/test_linear_discrete.py).
     with pytest.raises(wr.InputError) as e:
         wr.stable_time_step(track=track)
     assert e.value.parameter == "track"

@@ -164,7 +164,7 @@ def test_viscous_damping_leaves_the_statics_unchanged(small):
 
 
 def test_viscous_end_zones_still_absorb():
-    # the track-length convergence of tests/test_discrete.py, for the viscous model: 21 and 41
+    # the track-length convergence of tests/track/test_discrete.py, for the viscous model: 21 and 41
     # bays against 81 (4 elements, 6 graded end bays).  Measured 0.46 -> 0.15 dB rms (the
     # hysteretic track: 0.40 -> 0.14), so the same bounds as the hysteretic test hold
     kw = dict(elements_per_bay=4, end_bays=6)

@@ -277,7 +277,7 @@ def test_docs_table_is_the_registry_definitions():
     in the measuring function's docstring)."""
     import os
 
-    path = os.path.join(os.path.dirname(__file__), os.pardir, "docs", "reproduce.md")
+    path = os.path.join(os.path.dirname(__file__), os.pardir, os.pardir, "docs", "reproduce.md")
     if not os.path.exists(path):
         pytest.skip("docs/ is not next to the tests (not a source checkout)")
     with open(path, encoding="utf-8") as handle:

@@ -225,8 +225,8 @@ def test_generate_and_ensemble_take_a_filtered_spectrum():
     _, got = third_octave(r, dt, reference=1e-6, fmin=63, fmax=5000)
     # 0.05 dB: the generator spreads each band's power over 5 Hz lines; the analysis bands and
     # the generation bands are the same, so one period reproduces the level (see
-    # tests/excitation/test_roughness.py for the generator's own accuracy).  The 50 Hz band is left out:
-    # the paper's 50 Hz cut-off removes its lower lines.
+    # tests/excitation/test_roughness.py for the generator's own accuracy).  The 50 Hz band is
+    # left out: the paper's 50 Hz cut-off removes its lower lines.
     np.testing.assert_allclose(got, filtered.levels[1:], atol=0.05)
     ens = wheelrail.ensemble(2, filtered, seed=0, duration=0.02, settle=0.005, progress=False)
     assert ens.n == 2 and not ens.failed

@@ -104,8 +104,8 @@ def test_ensemble_realisations_are_their_scalar_simulations():
     # The ensemble runs eight realisations per batch (12: a full batch and a short one, on two
     # threads): each completed realisation's statistics
     # equal those of simulate() on its roughness (ens.simulate(i)), exactly; with a 0.4 kg small
-    # mass some realisations of seed 1 diverge (tests/studies/test_ensemble.py's FRAGILE case), and their
-    # errors are simulate()'s.
+    # mass some realisations of seed 1 diverge (tests/studies/test_ensemble.py's FRAGILE case),
+    # and their errors are simulate()'s.
     kw = {"duration": DURATION, "settle": SETTLE * DT, "progress": False, "seed": 1}
     ens = ensemble(12, workers=2, contact=Contact(small_mass=0.4), **kw)
     assert 0 < ens.ok.sum() < 12

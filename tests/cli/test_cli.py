@@ -1,5 +1,10 @@
-"""Tests of the ``wheelrail`` command line, run as ``python -m wheelrail`` in a subprocess so that
-the installed package is what is tested."""
+"""Tests of the ``wheelrail`` command line.
+
+Most run ``wheelrail.cli.main(argv)`` in this process (:func:`main` below: the exit code, stdout
+and stderr, as the shell would see them; an argparse error is its ``SystemExit``), a tenth of a
+second a case instead of the second or two a fresh interpreter costs to import numpy, scipy and the
+package. A few run ``python -m wheelrail`` or the console script in a subprocess, each saying why:
+the entry points themselves, and what needs an interpreter of its own."""
 
 from __future__ import annotations
 
@@ -7,6 +12,7 @@ import json
 import os
 import subprocess
 import sys
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
@@ -33,7 +39,8 @@ REPRODUCE_FILES = [
 
 
 def run(*args, cwd=None, code=None):
-    """Run ``python -m wheelrail ARGS`` (or ``python -c CODE``); warnings are errors."""
+    """Run ``python -m wheelrail ARGS`` (or ``python -c CODE``) in a subprocess; warnings are
+    errors."""
     env = dict(os.environ, MPLBACKEND="Agg", OPENBLAS_NUM_THREADS="1")
     command = [sys.executable, "-W", "error"]
     command += ["-c", code] if code is not None else ["-m", "wheelrail"]
@@ -42,16 +49,52 @@ def run(*args, cwd=None, code=None):
     )
 
 
+@pytest.fixture
+def main(capsys, monkeypatch, tmp_path):
+    """``main(*ARGS, cwd=None)``: ``wheelrail ARGS`` in this process, as ``run`` gives it from a
+    subprocess: ``.returncode``, ``.stdout``, ``.stderr``. Warnings are errors here too (the
+    suite's filterwarnings); an exception other than argparse's SystemExit fails the test with
+    its traceback, where the subprocess would have printed it."""
+    monkeypatch.setenv("MPLBACKEND", "Agg")
+    monkeypatch.chdir(tmp_path)
+
+    def call(*args, cwd=None):
+        if cwd is not None:
+            monkeypatch.chdir(cwd)
+        capsys.readouterr()  # what the test printed before is not this command's
+        try:
+            code = cli.main(list(args))
+        except SystemExit as exc:  # argparse: --help, --version, a usage error
+            code = exc.code
+        finally:
+            monkeypatch.chdir(tmp_path)
+        out, err = capsys.readouterr()
+        return SimpleNamespace(returncode=code, stdout=out, stderr=err)
+
+    return call
+
+
+def test_python_m_wheelrail_is_the_command_line():
+    # The entry point itself, in a fresh interpreter: __main__.py hands main()'s code to the exit.
+    p = run("--help")
+    assert p.returncode == 0, p.stderr
+    assert p.stdout.startswith("usage: wheelrail")
+    assert p.stderr == ""
+    p = run()
+    assert p.returncode == 2
+    assert "COMMAND" in p.stderr and "Traceback" not in p.stderr
+
+
 @pytest.mark.parametrize("args", [(), ("reproduce",), ("simulate",), ("ensemble",)])
-def test_help(args):
-    p = run(*args, "--help")
+def test_help(main, args):
+    p = main(*args, "--help")
     assert p.returncode == 0, p.stderr
     assert p.stdout.startswith("usage: wheelrail")
     assert p.stderr == ""
 
 
-def test_help_lists_every_model_parameter():
-    p = run("simulate", "--help")
+def test_help_lists_every_model_parameter(main):
+    p = main("simulate", "--help")
     for option in (
         "--load", "--offset", "--speed", "--lateral", "--seed", "--dt", "--duration",
         "--spectrum", "--fade-in", "--bandwidth", "--cutoff", "--vertical-mass",
@@ -62,15 +105,15 @@ def test_help_lists_every_model_parameter():
         assert option in p.stdout
 
 
-def test_no_command_is_a_usage_error():
-    p = run()
+def test_no_command_is_a_usage_error(main):
+    p = main()
     assert p.returncode == 2
     assert "COMMAND" in p.stderr and "Traceback" not in p.stderr
 
 
-def test_simulate_writes_a_loadable_npz_and_prints_the_summary(tmp_path):
+def test_simulate_writes_a_loadable_npz_and_prints_the_summary(main, tmp_path):
     out = tmp_path / "run.npz"
-    p = run(
+    p = main(
         "simulate", "--load", "80e3", "--offset", "0.02", "--duration", "0.01", "--dt", "4e-6",
         "--seed", "3", "--creep-law", "hertz", "--lateral", "on", "--out", str(out),
     )  # fmt: skip
@@ -83,12 +126,12 @@ def test_simulate_writes_a_loadable_npz_and_prints_the_summary(tmp_path):
         assert float(z["dt"]) == 4e-6
 
 
-def test_simulate_options_reach_the_model(tmp_path):
+def test_simulate_options_reach_the_model(main, tmp_path):
     """The same seed with the lateral force off gives zero lateral force; on, it does not."""
     forces = {}
     for lateral in ("on", "off"):
         out = tmp_path / f"{lateral}.npz"
-        p = run(
+        p = main(
             "simulate", "--duration", "0.005", "--dt", "4e-6", "--lateral", lateral,
             "--small-mass", "2", "--out", str(out),
         )  # fmt: skip
@@ -99,10 +142,10 @@ def test_simulate_options_reach_the_model(tmp_path):
     assert np.max(np.abs(forces["on"])) > 0.0
 
 
-def test_simulate_on_discrete_sleepers(tmp_path):
+def test_simulate_on_discrete_sleepers(main, tmp_path):
     """--sleepers runs the contact over a DiscreteTrack in simulate, ensemble and sweep."""
     out = tmp_path / "sleepers.npz"
-    p = run(
+    p = main(
         "simulate", "--sleepers", "9", "--end-bays", "2", "--position", "0.5",
         "--duration", "0.01", "--dt", "4e-6", "--out", str(out),
     )  # fmt: skip
@@ -110,7 +153,7 @@ def test_simulate_on_discrete_sleepers(tmp_path):
     assert "vertical force:" in p.stdout
     with np.load(out) as z:
         assert z["vertical_force"].shape == (2501,)
-    p = run(
+    p = main(
         "ensemble", "-n", "2", "--seed", "1", "--sleepers", "9", "--end-bays", "2",
         "--position", "0.5", "--duration", "0.01", "--settle", "0.002", "--dt", "4e-6",
         "--out", str(tmp_path / "e"), "--quiet",
@@ -120,14 +163,14 @@ def test_simulate_on_discrete_sleepers(tmp_path):
     with np.load(tmp_path / "e" / "ensemble.npz") as z:
         assert z["peak_vertical_force"].shape == (2,) and np.all(z["ok"])
         assert z["position"] == 0.5 and z["moving"]
-    p = run(
+    p = main(
         "sweep", "-n", "1", "--seed", "1", "--offset", "0.01,0.02", "--sleepers", "9",
         "--end-bays", "2", "--position", "0.5", "--duration", "0.01", "--settle", "0.002",
         "--no-figures", "--quiet", "--out", str(tmp_path / "s"),
     )  # fmt: skip
     assert p.returncode == 0, p.stderr
     assert "2 of 2 realisations completed" in p.stdout
-    p = run("simulate", "--sleepers", "9", "--track", "missing.csv")
+    p = main("simulate", "--sleepers", "9", "--track", "missing.csv")
     assert p.returncode == 2 and "sleepers" in p.stderr
 
 
@@ -149,12 +192,12 @@ def test_sleeper_options_only_where_they_apply(capsys):
         assert "unrecognized arguments: --sleepers" in capsys.readouterr().err
 
 
-def test_simulate_reads_a_spectrum_csv(tmp_path):
+def test_simulate_reads_a_spectrum_csv(main, tmp_path):
     from wheelrail import CORRUGATED_140
 
     path = tmp_path / "quiet.csv"
     CORRUGATED_140.replace(levels=CORRUGATED_140.levels - 40.0).to_csv(path)
-    p = run("simulate", "--duration", "0.01", "--dt", "4e-6", "--spectrum", str(path))
+    p = main("simulate", "--duration", "0.01", "--dt", "4e-6", "--spectrum", str(path))
     assert p.returncode == 0, p.stderr
     # 40 dB less roughness: 1 % of the dynamic force, no loss of contact
     assert "loss of contact: 0.00 % of the time, 0 events" in p.stdout
@@ -184,14 +227,16 @@ def test_simulate_reads_a_spectrum_csv(tmp_path):
         (("reproduce", "--out", "x", "--dt", "-1"), "--dt"),
     ],
 )
-def test_bad_arguments_exit_2_with_a_message_naming_the_parameter(tmp_path, args, name):
-    p = run(*args, cwd=tmp_path)
+def test_bad_arguments_exit_2_with_a_message_naming_the_parameter(main, tmp_path, args, name):
+    p = main(*args, cwd=tmp_path)
     assert p.returncode == 2, (p.stdout, p.stderr)
     assert name in p.stderr
     assert "Traceback" not in p.stderr
 
 
 def test_reproduce_writes_every_file(tmp_path):
+    # One whole `wheelrail reproduce` in a fresh interpreter, as a user runs it: every figure and
+    # file from a process that has imported nothing before (the in-process tests share one).
     out = tmp_path / "out"
     p = run("reproduce", "--out", str(out), "--duration", "0.03", "--dt", "4e-6", "--seed", "2")
     assert p.returncode == 0, p.stderr
@@ -210,6 +255,8 @@ def test_reproduce_writes_every_file(tmp_path):
 
 
 def test_reproduce_without_matplotlib_says_how_to_install_it(tmp_path):
+    # A subprocess: matplotlib is made unimportable from the start of the interpreter, which this
+    # process (where other tests have imported it) cannot be.
     code = (
         "import sys; sys.modules['matplotlib'] = None\n"  # makes `import matplotlib` fail
         "from wheelrail.cli import main\n"
@@ -236,6 +283,7 @@ def test_main_in_process_returns_the_exit_code(tmp_path, capsys):
 
 
 def test_console_script_is_installed():
+    # A subprocess: what is tested is the installed script itself (pyproject's [project.scripts]).
     import shutil
 
     exe = shutil.which("wheelrail", path=os.path.dirname(sys.executable))
@@ -245,16 +293,16 @@ def test_console_script_is_installed():
     assert p.returncode == 0 and p.stdout.startswith("wheelrail ")
 
 
-def test_ensemble_command_writes_its_files(tmp_path):
+def test_ensemble_command_writes_its_files(main, tmp_path):
     out = tmp_path / "ens"
-    p = run("ensemble", "-n", "3", "--duration", "0.02", "--settle", "0.005", "--out", str(out),
+    p = main("ensemble", "-n", "3", "--duration", "0.02", "--settle", "0.005", "--out", str(out),
             "--quiet")  # fmt: skip
     assert p.returncode == 0, p.stderr
     for name in ("statistics.csv", "ensemble.npz", "summary.txt"):
         assert (out / name).is_file(), name
     with np.load(out / "ensemble.npz") as z:
         assert z["peak_vertical_force"].shape == (3,)
-    p = run("ensemble", "-n", "0", "--out", str(out))
+    p = main("ensemble", "-n", "0", "--out", str(out))
     assert p.returncode == 2 and "usage: wheelrail ensemble" in p.stderr
 
 
@@ -283,11 +331,11 @@ def test_every_command_shares_the_model_options():
         assert parser.parse_args([name, "--out", "x", "--no-lateral"]).lateral is False
 
 
-def test_ensemble_command_refuses_nan_and_takes_the_wheel_options(tmp_path):
-    p = run("ensemble", "-n", "2", "--out", str(tmp_path / "e"), "--load", "nan")
+def test_ensemble_command_refuses_nan_and_takes_the_wheel_options(main, tmp_path):
+    p = main("ensemble", "-n", "2", "--out", str(tmp_path / "e"), "--load", "nan")
     assert p.returncode == 2 and "--load" in p.stderr and "finite" in p.stderr
     out = tmp_path / "heavy"
-    p = run("ensemble", "-n", "2", "--duration", "0.02", "--settle", "0.005", "--out", str(out),
+    p = main("ensemble", "-n", "2", "--duration", "0.02", "--settle", "0.005", "--out", str(out),
             "--vertical-mass", "900", "--no-lateral")  # fmt: skip
     assert p.returncode == 0, p.stderr
     assert "lateral off" in p.stdout

@@ -34,6 +34,9 @@ print("still alive")
 
 
 def run(code):
+    # Both tests need an interpreter of their own: one caps its address space (in this process
+    # the cap would hold for every later test), the other reads its own peak resident memory
+    # (this process's holds every test before it).
     return subprocess.run(
         [sys.executable, "-c", textwrap.dedent(code)], capture_output=True, text=True, timeout=300
     )

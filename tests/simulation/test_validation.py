@@ -7,8 +7,6 @@ from __future__ import annotations
 
 import math
 import os
-import subprocess
-import sys
 import warnings
 
 import numpy as np
@@ -265,24 +263,25 @@ def test_load_typed_in_kilonewtons_warns():
         linear.transfer_functions(F, load=validation.MIN_LOAD)
 
 
-def test_command_line_names_the_option_of_a_units_slip(tmp_path):
-    env = dict(os.environ, OPENBLAS_NUM_THREADS="1")
+def test_command_line_names_the_option_of_a_units_slip(tmp_path, monkeypatch, capsys):
+    # In this process (cli.main is the console script's body; tests/cli/test_cli.py runs the
+    # entry point itself in a subprocess).
+    from wheelrail.cli import main
+
+    monkeypatch.chdir(tmp_path)
     for args, option, text in [
         (["simulate", "--offset", "10"], "--offset", "outside the rail head"),
         (["ensemble", "--out", "x", "--speed", "600"], "--speed", "world rail speed record"),
         (["ensemble", "--out", "x", "--offset", "nan"], "--offset", "expected a finite number"),
         (["reproduce", "--out", "x", "--small-mass", "0"], "--small-mass", "must be positive"),
     ]:
-        p = subprocess.run(
-            [sys.executable, "-m", "wheelrail", *args],
-            capture_output=True,
-            text=True,
-            env=env,
-            cwd=tmp_path,
-            timeout=120,
-        )
-        assert p.returncode == 2, (args, p.stderr)
-        assert option in p.stderr and text in p.stderr and "Traceback" not in p.stderr
+        try:
+            code = main(args)
+        except SystemExit as exc:  # argparse's own usage errors
+            code = exc.code
+        err = capsys.readouterr().err
+        assert code == 2, (args, err)
+        assert option in err and text in err and "Traceback" not in err
 
 
 @pytest.mark.parametrize("damping", [1e-2, 1e-6, 1e-9, 0.0, -1e-9, -1e-6])

@@ -327,6 +327,7 @@ def test_plot_percentiles(kept):
 
 
 def test_matplotlib_is_imported_lazily():
+    # A fresh interpreter: in this one other tests have imported matplotlib already.
     code = "import sys, wheelrail.montecarlo; print('matplotlib' in sys.modules)"
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "False"

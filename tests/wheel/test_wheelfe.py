@@ -268,6 +268,7 @@ def test_doctests():
 
 
 def test_base_install_loads_the_shipped_wheel_without_scikit_fem():
+    # A fresh interpreter: in this one the tests above have imported skfem and wheelfe.
     import subprocess
     import sys
 

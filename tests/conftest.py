@@ -10,14 +10,23 @@ import pytest  # noqa: E402
 
 
 @pytest.fixture(scope="session")
-def moving_track():
-    """The small discrete track of the moving-wheel tests (tests/track/test_moving.py,
-    tests/studies/test_moving_ensemble.py): 21 bays with 4 graded end bays and 8 elements per bay,
-    ~290 causal modes to 15 kHz.  Its eigen-solve (~10 s here) is cached on the object, so
-    the modes are solved once per session."""
+def small_discrete_track():
+    """The small discrete track shared by the discrete-track, state-space, linear and
+    moving-wheel tests: 21 bays with 4 graded end bays each side and 8 elements per bay (376
+    DOFs). Its receptances are cheap; its eigen-solves (``modes``, ``state_space_modes``) are
+    cached on the object, so each is solved once per session (per xdist worker) whichever file
+    asks first. Read-only: a test that needs a fresh cache builds its own track."""
     from wheelrail.discrete import DiscreteTrack
+
+    return DiscreteTrack(n_bays=21, end_bays=4, elements_per_bay=8)
+
+
+@pytest.fixture(scope="session")
+def moving_track(small_discrete_track):
+    """The track of the moving-wheel tests (tests/track/test_moving.py,
+    tests/studies/test_moving_ensemble.py): the small discrete track with its ~290 causal modes
+    to the moving wheel's fmax solved."""
     from wheelrail.moving import MOVING_FMAX
 
-    t = DiscreteTrack(n_bays=21, end_bays=4, elements_per_bay=8)
-    t.state_space_modes(fmax=MOVING_FMAX)
-    return t
+    small_discrete_track.state_space_modes(fmax=MOVING_FMAX)
+    return small_discrete_track

@@ -27,9 +27,10 @@ def db(a, b):
 
 
 @pytest.fixture(scope="module")
-def small():
+def small(small_discrete_track):
     # 21 bays (8 end-zone bays) and 8 elements per bay: a few hundred DOFs, fast
-    return DiscreteTrack(n_bays=21, elements_per_bay=8, end_bays=4)
+    # (tests/conftest.py: one track for the session, its eigen-solves cached on it)
+    return small_discrete_track
 
 
 # ------------------------------------------------------------------------- the element

@@ -15,8 +15,11 @@ F = np.geomspace(50.0, 5000.0, 40)
 
 
 @pytest.fixture(scope="module")
-def track():
-    return DiscreteTrack(n_bays=21, elements_per_bay=8, end_bays=4)
+def track(small_discrete_track):
+    # 21 bays, 4 graded end bays, 8 elements per bay (tests/conftest.py: one track for the
+    # session, its eigen-solves cached on it)
+    assert isinstance(small_discrete_track, DiscreteTrack)
+    return small_discrete_track
 
 
 def test_vertical_force_is_the_closed_form_for_zero_offset(track):

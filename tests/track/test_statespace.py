@@ -26,9 +26,10 @@ def db(a, b):
 
 
 @pytest.fixture(scope="module")
-def small():
+def small(small_discrete_track):
     # 21 bays (4 graded end bays each side), 8 elements per bay: 376 DOFs, dense eig ~0.4 s
-    return DiscreteTrack(n_bays=21, elements_per_bay=8, end_bays=4)
+    # (tests/conftest.py: one track for the session, its eigen-solves cached on it)
+    return small_discrete_track
 
 
 @pytest.fixture(scope="module")

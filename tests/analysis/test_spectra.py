@@ -28,9 +28,14 @@ IEC_NOMINAL = [
 IEC_BANDS = np.arange(-16, 11)  # 25 Hz is band -16, 10 kHz band +10
 
 
-def test_doctests():
-    failures, _ = doctest.testmod(spectra, raise_on_error=False)
-    assert failures == 0
+def examples(module):
+    """The number of docstring examples in ``module`` (found, not run)."""
+    return sum(len(t.examples) for t in doctest.DocTestFinder().find(module))
+
+
+def test_docstring_examples_exist():
+    # Counted, not run: meta/test_doctests.py runs every public module's examples once.
+    assert examples(spectra) > 0
 
 
 def test_nominal_labels_are_iec_61260():

@@ -232,6 +232,11 @@ def test_generate_and_ensemble_take_a_filtered_spectrum():
     assert ens.n == 2 and not ens.failed
 
 
-def test_docstring_examples_run():
-    result = doctest.testmod(cf_module, optionflags=doctest.ELLIPSIS)
-    assert result.failed == 0 and result.attempted >= 4
+def examples(module):
+    """The number of docstring examples in ``module`` (found, not run)."""
+    return sum(len(t.examples) for t in doctest.DocTestFinder().find(module))
+
+
+def test_docstring_examples_exist():
+    # Counted, not run: meta/test_doctests.py runs every public module's examples once.
+    assert examples(cf_module) >= 4

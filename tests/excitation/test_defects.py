@@ -261,6 +261,11 @@ def test_bad_input_names_the_parameter(call, name):
         call()
 
 
-def test_docstring_examples_run():
-    result = doctest.testmod(defects, optionflags=doctest.ELLIPSIS)
-    assert result.failed == 0 and result.attempted > 10
+def examples(module):
+    """The number of docstring examples in ``module`` (found, not run)."""
+    return sum(len(t.examples) for t in doctest.DocTestFinder().find(module))
+
+
+def test_docstring_examples_exist():
+    # Counted, not run: meta/test_doctests.py runs every public module's examples once.
+    assert examples(defects) > 10

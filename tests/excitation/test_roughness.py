@@ -47,9 +47,14 @@ def one_period(spectrum, dt=DT, seed=7, **kwargs):
     return generate(spectrum, dt, n * dt, seed=seed, **kwargs)[:n]
 
 
-def test_doctests():
-    failures, _ = doctest.testmod(roughness, raise_on_error=False)
-    assert failures == 0
+def examples(module):
+    """The number of docstring examples in ``module`` (found, not run)."""
+    return sum(len(t.examples) for t in doctest.DocTestFinder().find(module))
+
+
+def test_docstring_examples_exist():
+    # Counted, not run: meta/test_doctests.py runs every public module's examples once.
+    assert examples(roughness) > 0
 
 
 # ------------------------------------------------------------------------------- shipped spectra

@@ -151,9 +151,14 @@ def test_cli_bad_speed_exits_2(tmp_path, capsys):
     assert "speeds" in capsys.readouterr().err
 
 
-def test_docstring_examples_run():
-    result = doctest.testmod(impacts, optionflags=doctest.ELLIPSIS)
-    assert result.failed == 0 and result.attempted >= 4
+def examples(module):
+    """The number of docstring examples in ``module`` (found, not run)."""
+    return sum(len(t.examples) for t in doctest.DocTestFinder().find(module))
+
+
+def test_docstring_examples_exist():
+    # Counted, not run: meta/test_doctests.py runs every public module's examples once.
+    assert examples(impacts) >= 4
 
 
 def test_time_out_of_contact_is_counted_at_the_step_each_speed_ran_with():

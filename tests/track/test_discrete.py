@@ -422,13 +422,14 @@ def test_bad_dispatch_and_frequency(small):
         small.modes(fmax=5e3).shape_at(-1.0)
 
 
-def test_doctests():
+def test_docstring_examples_exist():
     import doctest
 
     from wheelrail import discrete
 
-    failures, _ = doctest.testmod(discrete, raise_on_error=False)
-    assert failures == 0
+    # Counted, not run: meta/test_doctests.py runs every public module's examples once.
+    finder = doctest.DocTestFinder()
+    assert sum(len(t.examples) for t in finder.find(discrete)) > 0
 
 
 def test_every_point_receptance_takes_one_position():

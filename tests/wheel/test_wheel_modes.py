@@ -184,14 +184,15 @@ def test_stable_time_step_sees_the_modes():
     assert info.value.parameter == "dt"
 
 
-def test_doctests():
+def test_docstring_examples_exist():
     import doctest
 
     from wheelrail import parameters, wheelmodes
 
+    # Counted, not run: meta/test_doctests.py runs every public module's examples once.
     for module in (wheelmodes, parameters):
-        failures, attempted = doctest.testmod(module, raise_on_error=False)
-        assert attempted > 0 and failures == 0, module.__name__
+        attempted = sum(len(t.examples) for t in doctest.DocTestFinder().find(module))
+        assert attempted > 0, module.__name__
 
 
 def test_ensemble_runs_the_flexible_wheel_exactly_as_simulate():

@@ -257,14 +257,15 @@ def test_a_closed_outline_list_is_accepted():
     np.testing.assert_allclose(closed.frequencies, open_.frequencies, rtol=1e-9)
 
 
-def test_doctests():
+def test_docstring_examples_exist():
     import doctest
 
     from wheelrail import wheels
 
+    # Counted, not run: meta/test_doctests.py runs every public module's examples once.
     for module in (wheelfe, wheels):
-        failures, _ = doctest.testmod(module, raise_on_error=False)
-        assert failures == 0, module.__name__
+        attempted = sum(len(t.examples) for t in doctest.DocTestFinder().find(module))
+        assert attempted > 0, module.__name__
 
 
 def test_base_install_loads_the_shipped_wheel_without_scikit_fem():

@@ -234,6 +234,7 @@ def test_bad_arguments_exit_2_with_a_message_naming_the_parameter(main, tmp_path
     assert "Traceback" not in p.stderr
 
 
+@pytest.mark.slow
 def test_reproduce_writes_every_file(tmp_path):
     # One whole `wheelrail reproduce` in a fresh interpreter, as a user runs it: every figure and
     # file from a process that has imported nothing before (the in-process tests share one).

@@ -29,6 +29,7 @@ DEADLOCK = textwrap.dedent(
 )
 
 
+@pytest.mark.slow
 @pytest.mark.skipif(
     sys.platform != "linux", reason="a zeroed pthread_mutex_t is glibc's initialiser"
 )

@@ -42,6 +42,7 @@ def run(code):
     )
 
 
+@pytest.mark.slow
 def test_allocations_beyond_the_memory_raise_and_the_interpreter_goes_on():
     p = run(LIMITED)
     # Before issue 11 both calls ended the process with SIGABRT ("memory allocation of ... bytes
@@ -83,6 +84,7 @@ print(imported, generated, peak())
 """
 
 
+@pytest.mark.slow
 @pytest.mark.skipif(sys.platform != "linux", reason="reads /proc/self/status")
 def test_a_20_s_paper_run_keeping_two_forces_every_50th_sample_needs_under_200_mb():
     p = run(LONG_RUN)

@@ -214,6 +214,7 @@ def test_small_mass_matters_little():
     assert np.std(la - lb) < 0.05 * np.std(la)
 
 
+@pytest.mark.slow
 def test_gil_is_released_during_the_run():
     r = broadband(400_000)  # ~0.8 s of simulated time, ~60-100 ms of kernel time
     done = threading.Event()

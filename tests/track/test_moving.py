@@ -122,6 +122,7 @@ def test_fixed_contact_is_the_linear_model(track, x, f0):
     assert abs(np.degrees(np.angle(got / want))) <= 0.03
 
 
+@pytest.mark.slow
 def test_smooth_rail_force_at_sleeper_passing_frequency(track):
     # The paper's speed and contact on a smooth rail: f_v is periodic with period L / V exactly
     # once the start-up has decayed (the track is periodic between its end zones).

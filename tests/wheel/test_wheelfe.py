@@ -103,6 +103,7 @@ def plate_runs():
     }
 
 
+@pytest.mark.slow
 def test_annular_plate_matches_kirchhoff_and_converges(plate_runs, capsys):
     theory = {n: kirchhoff(n) for n in HARMONICS}
     table = {}
@@ -132,6 +133,7 @@ def test_annular_plate_matches_kirchhoff_and_converges(plate_runs, capsys):
         assert np.all(d2 < d1), (n, d1, d2)
 
 
+@pytest.mark.slow
 def test_annular_plate_modal_mass_at_the_edge_matches_kirchhoff(plate_runs):
     # The modal mass at the edge, M / w(b)^2, checks the normalisation of the 3-D modal mass (the
     # factor pi or 2 pi from the integral over theta) and the reading of the shape at the contact:
@@ -283,6 +285,7 @@ def test_base_install_loads_the_shipped_wheel_without_scikit_fem():
     assert out == [str(len(wr.wheel_920())), "False", "False"]
 
 
+@pytest.mark.slow
 def test_figures_draw(plate_runs, tmp_path):
     pytest.importorskip("matplotlib")
     from wheelrail import wheel_figures

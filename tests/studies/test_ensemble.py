@@ -100,7 +100,7 @@ def test_process_pool_executor_is_bit_identical(fragile):
 def test_dask_local_cluster_is_bit_identical(fragile):
     distributed = pytest.importorskip("dask.distributed")
     with distributed.LocalCluster(
-        n_workers=2, processes=True, threads_per_worker=1, dashboard_address=None
+        n_workers=2, processes=True, threads_per_worker=1, dashboard_address=":0"
     ) as cluster:
         with distributed.Client(cluster) as client:
             executor = client.get_executor()

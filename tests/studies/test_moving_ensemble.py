@@ -240,7 +240,7 @@ def test_a_dask_cluster_is_bit_identical(ens, moving_track):
     # job realigns the laid-out modes before the kernel reads them.
     distributed = pytest.importorskip("dask.distributed")
     with distributed.LocalCluster(
-        n_workers=1, processes=True, threads_per_worker=1, dashboard_address=None
+        n_workers=1, processes=True, threads_per_worker=1, dashboard_address=":0"
     ) as cluster:
         with distributed.Client(cluster) as client:
             res = ensemble(4, seed=1, track=moving_track, position=X, keep=KEEP, chunk=2,

@@ -289,7 +289,7 @@ def test_process_pool_and_worker_counts_are_bit_identical(res):
 def test_dask_is_bit_identical(res):
     distributed = pytest.importorskip("dask.distributed")
     with distributed.LocalCluster(
-        n_workers=2, processes=True, threads_per_worker=1, dashboard_address=None
+        n_workers=2, processes=True, threads_per_worker=1, dashboard_address=":0"
     ) as cluster:
         with distributed.Client(cluster) as client:
             got = sweep(GRID, 3, seed=1, executor=client.get_executor(), **SHORT)

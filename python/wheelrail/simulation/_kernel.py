@@ -39,7 +39,7 @@ class KernelContact(TypedDict):
 class KernelArgs(TypedDict):
     """The ``model=`` argument of every kernel entry point (:func:`wheelrail._core.simulate`,
     ``simulate_moving``, ``ensemble``, ``stability_limit``, ...): the checked model laid out by
-    :func:`kernel_args`.  ``tests/test_api_grammar.py`` checks that these are the keys the
+    :func:`kernel_args`.  ``tests/meta/test_api_grammar.py`` checks that these are the keys the
     kernel reads."""
 
     #: (padded numerator, denominator without its leading 1) of each Table 2 transfer function

@@ -78,7 +78,7 @@ def element_mass(le: float, rhoA: float, rhoI: float, phi: float) -> np.ndarray:
     """Consistent mass: ``int rho A N_w^T N_w + rho I N_theta^T N_theta dx`` (F&K 1993, eq. 19-21).
 
     Integrated by 4-point Gauss-Legendre quadrature, exact for these degree-6 polynomials, so it
-    is the closed form of F&K's eq. 20-21 (checked in ``tests/test_discrete.py``).
+    is the closed form of F&K's eq. 20-21 (checked in ``tests/track/test_discrete.py``).
     """
     t, wts = _GAUSS
     xi = 0.5 * (t + 1.0)

@@ -209,8 +209,8 @@ STATIC_EXACT_BAND = (0.0, 5000.0)
 
 
 # TrackModel.static_exact()'s coefficients (b highest power first, monic a), as computed by
-# wheelrail.track.fitting.fit_static_exact() for Table 1 (tests/test_track_dc.py recomputes them):
-# shipped so that neither `import wheelrail` nor the first call pays for the ~3 s fit.
+# wheelrail.track.fitting.fit_static_exact() for Table 1 (tests/track/test_track_dc.py recomputes
+# them): shipped so that neither `import wheelrail` nor the first call pays for the ~3 s fit.
 _STATIC_EXACT = {
     "vertical": (
         (

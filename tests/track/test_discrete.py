@@ -22,9 +22,10 @@ def db(a, b):
 
 
 @pytest.fixture(scope="module")
-def small():
+def small(small_discrete_track):
     # 21 bays (8 end-zone bays) and 8 elements per bay: a few hundred DOFs, fast
-    return DiscreteTrack(n_bays=21, elements_per_bay=8, end_bays=4)
+    # (tests/conftest.py: one track for the session, its eigen-solves cached on it)
+    return small_discrete_track
 
 
 # ------------------------------------------------------------------------- the element
@@ -420,13 +421,14 @@ def test_bad_dispatch_and_frequency(small):
         small.modes(fmax=5e3).shape_at(-1.0)
 
 
-def test_doctests():
+def test_docstring_examples_exist():
     import doctest
 
     from wheelrail.track import discrete
 
-    failures, _ = doctest.testmod(discrete, raise_on_error=False)
-    assert failures == 0
+    # Counted, not run: meta/test_doctests.py runs every public module's examples once.
+    finder = doctest.DocTestFinder()
+    assert sum(len(t.examples) for t in finder.find(discrete)) > 0
 
 
 def test_every_point_receptance_takes_one_position():

@@ -127,7 +127,7 @@ def test_workers_chunks_and_processes_do_not_change_a_bit(ens, moving_track):
 
 def test_a_runaway_realisation_is_a_failed_realisation(moving_track):
     # A 0.4 kg small mass puts the small-mass mode's RK4 limit at dt = 2 us near f_v = 220 kN
-    # (tests/test_ensemble.py's FRAGILE case): starting above a sleeper with seed 1,
+    # (tests/studies/test_ensemble.py's FRAGILE case): starting above a sleeper with seed 1,
     # realisations 1-6 of 8 diverge and 0 and 7 complete (measured; the test checks the mix).
     contact = Contact(small_mass=0.4)
     with pytest.warns(RuntimeWarning, match=r"^ensemble: 6 of 8 realisations failed"):
@@ -242,7 +242,7 @@ def test_a_dask_cluster_is_bit_identical(ens, moving_track):
     # job realigns the laid-out modes before the kernel reads them.
     distributed = pytest.importorskip("dask.distributed")
     with distributed.LocalCluster(
-        n_workers=1, processes=True, threads_per_worker=1, dashboard_address=None
+        n_workers=1, processes=True, threads_per_worker=1, dashboard_address=":0"
     ) as cluster:
         with distributed.Client(cluster) as client:
             res = ensemble(4, seed=1, track=moving_track, position=X, keep=KEEP, chunk=2,

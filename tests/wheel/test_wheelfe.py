@@ -105,6 +105,7 @@ def plate_runs():
     }
 
 
+@pytest.mark.slow
 def test_annular_plate_matches_kirchhoff_and_converges(plate_runs, capsys):
     theory = {n: kirchhoff(n) for n in HARMONICS}
     table = {}
@@ -134,6 +135,7 @@ def test_annular_plate_matches_kirchhoff_and_converges(plate_runs, capsys):
         assert np.all(d2 < d1), (n, d1, d2)
 
 
+@pytest.mark.slow
 def test_annular_plate_modal_mass_at_the_edge_matches_kirchhoff(plate_runs):
     # The modal mass at the edge, M / w(b)^2, checks the normalisation of the 3-D modal mass (the
     # factor pi or 2 pi from the integral over theta) and the reading of the shape at the contact:
@@ -259,17 +261,19 @@ def test_a_closed_outline_list_is_accepted():
     np.testing.assert_allclose(closed.frequencies, open_.frequencies, rtol=1e-9)
 
 
-def test_doctests():
+def test_docstring_examples_exist():
     import doctest
 
     from wheelrail.wheel import shipped as wheels
 
+    # Counted, not run: meta/test_doctests.py runs every public module's examples once.
     for module in (wheelfe, wheels):
-        failures, _ = doctest.testmod(module, raise_on_error=False)
-        assert failures == 0, module.__name__
+        attempted = sum(len(t.examples) for t in doctest.DocTestFinder().find(module))
+        assert attempted > 0, module.__name__
 
 
 def test_base_install_loads_the_shipped_wheel_without_scikit_fem():
+    # A fresh interpreter: in this one the tests above have imported skfem and wheelfe.
     import subprocess
     import sys
 
@@ -283,6 +287,7 @@ def test_base_install_loads_the_shipped_wheel_without_scikit_fem():
     assert out == [str(len(wr.wheel_920())), "False", "False"]
 
 
+@pytest.mark.slow
 def test_figures_draw(plate_runs, tmp_path):
     pytest.importorskip("matplotlib")
     from wheelrail.plot import wheel as wheel_figures

@@ -34,11 +34,15 @@ print("still alive")
 
 
 def run(code):
+    # Both tests need an interpreter of their own: one caps its address space (in this process
+    # the cap would hold for every later test), the other reads its own peak resident memory
+    # (this process's holds every test before it).
     return subprocess.run(
         [sys.executable, "-c", textwrap.dedent(code)], capture_output=True, text=True, timeout=300
     )
 
 
+@pytest.mark.slow
 def test_allocations_beyond_the_memory_raise_and_the_interpreter_goes_on():
     p = run(LIMITED)
     # Before issue 11 both calls ended the process with SIGABRT ("memory allocation of ... bytes
@@ -80,6 +84,7 @@ print(imported, generated, peak())
 """
 
 
+@pytest.mark.slow
 @pytest.mark.skipif(sys.platform != "linux", reason="reads /proc/self/status")
 def test_a_20_s_paper_run_keeping_two_forces_every_50th_sample_needs_under_200_mb():
     p = run(LONG_RUN)

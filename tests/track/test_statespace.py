@@ -27,9 +27,10 @@ def db(a, b):
 
 
 @pytest.fixture(scope="module")
-def small():
+def small(small_discrete_track):
     # 21 bays (4 graded end bays each side), 8 elements per bay: 376 DOFs, dense eig ~0.4 s
-    return DiscreteTrack(n_bays=21, elements_per_bay=8, end_bays=4)
+    # (tests/conftest.py: one track for the session, its eigen-solves cached on it)
+    return small_discrete_track
 
 
 @pytest.fixture(scope="module")
@@ -165,7 +166,7 @@ def test_viscous_damping_leaves_the_statics_unchanged(small):
 
 
 def test_viscous_end_zones_still_absorb():
-    # the track-length convergence of tests/test_discrete.py, for the viscous model: 21 and 41
+    # the track-length convergence of tests/track/test_discrete.py, for the viscous model: 21 and 41
     # bays against 81 (4 elements, 6 graded end bays).  Measured 0.46 -> 0.15 dB rms (the
     # hysteretic track: 0.40 -> 0.14), so the same bounds as the hysteretic test hold
     kw = dict(elements_per_bay=4, end_bays=6)

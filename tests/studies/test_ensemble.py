@@ -102,7 +102,7 @@ def test_process_pool_executor_is_bit_identical(fragile):
 def test_dask_local_cluster_is_bit_identical(fragile):
     distributed = pytest.importorskip("dask.distributed")
     with distributed.LocalCluster(
-        n_workers=2, processes=True, threads_per_worker=1, dashboard_address=None
+        n_workers=2, processes=True, threads_per_worker=1, dashboard_address=":0"
     ) as cluster:
         with distributed.Client(cluster) as client:
             executor = client.get_executor()
@@ -335,6 +335,7 @@ def test_plot_percentiles(kept):
 
 
 def test_matplotlib_is_imported_lazily():
+    # A fresh interpreter: in this one other tests have imported matplotlib already.
     code = "import sys, wheelrail.studies.montecarlo; print('matplotlib' in sys.modules)"
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "False"

@@ -39,20 +39,20 @@ DOCTESTED = [name for name in MODULES if name in PUBLIC or _has_examples(name)]
 #: Public functions without an example of their own, and why.
 NO_EXAMPLE = {
     # writes ten PNGs from a full Reproduction (seconds of work): `wheelrail reproduce` and
-    # tests/test_cli.py run it
+    # tests/cli/test_cli.py run it
     "plot.paper.write_figures",
-    # draws eight axes with matplotlib; tests/test_receptance.py draws them
+    # draws eight axes with matplotlib; tests/track/test_receptance.py draws them
     "plot.receptance.plot_receptances",
-    # a fully checked Table 2 transfer function: tests/test_receptance.py compares it with the
+    # a fully checked Table 2 transfer function: tests/track/test_receptance.py compares it with the
     # track model's
     "track.receptance.table2_response",
-    # draw an FE run's modes and shapes: tests/test_wheelfe.py::test_figures_draw draws them
+    # draw an FE run's modes and shapes: tests/wheel/test_wheelfe.py::test_figures_draw draws them
     "plot.wheel.modes_figure",
     "plot.wheel.shapes_figure",
-    # draws a WheelComparison (eight simulations): tests/test_flexible.py draws it
+    # draws a WheelComparison (eight simulations): tests/wheel/test_flexible.py draws it
     "plot.wheel.comparison_figure",
     # compute the whole 920 mm wheel (11 harmonics, ~10 s) and write the shipped CSV / draw the
-    # docs' figures (tools/wheel_920.py): tests/test_wheelfe.py recomputes harmonics 0, 2 and
+    # docs' figures (tools/wheel_920.py): tests/wheel/test_wheelfe.py recomputes harmonics 0, 2 and
     # 5 and compares them with the CSV, and draws an FE run's figures
     "wheel.section_920.write_wheel_920_csv",
     "plot.wheel.wheel_920_figures",

@@ -124,6 +124,7 @@ def test_fixed_contact_is_the_linear_model(track, x, f0):
     assert abs(np.degrees(np.angle(got / want))) <= 0.03
 
 
+@pytest.mark.slow
 def test_smooth_rail_force_at_sleeper_passing_frequency(track):
     # The paper's speed and contact on a smooth rail: f_v is periodic with period L / V exactly
     # once the start-up has decayed (the track is periodic between its end zones).
@@ -244,8 +245,8 @@ def test_paths_into_the_end_zone_and_bad_positions_are_refused(track):
 def test_other_entry_points_refuse_a_discrete_track_clearly(track):
     # The reproduction and the linear state-space model take a TrackModel: a
     # DiscreteTrack is named, with where it is taken (the ensemble takes it:
-    # tests/test_moving_ensemble.py; transfer_functions at a fixed position:
-    # tests/test_linear_discrete.py).
+    # tests/studies/test_moving_ensemble.py; transfer_functions at a fixed position:
+    # tests/track/test_linear_discrete.py).
     with pytest.raises(wr.InputError) as e:
         wr.studies.reproduction.reproduce("unused", track=track, figures=False)
     assert e.value.parameter == "track"

@@ -12,7 +12,7 @@ from pathlib import Path
 
 import pytest
 
-PYPROJECT = Path(__file__).resolve().parents[1] / "pyproject.toml"
+PYPROJECT = Path(__file__).resolve().parents[2] / "pyproject.toml"
 
 DEADLOCK = textwrap.dedent(
     """
@@ -29,6 +29,7 @@ DEADLOCK = textwrap.dedent(
 )
 
 
+@pytest.mark.slow
 @pytest.mark.skipif(
     sys.platform != "linux", reason="a zeroed pthread_mutex_t is glibc's initialiser"
 )

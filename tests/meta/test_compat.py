@@ -272,7 +272,8 @@ OLD_MODULES: dict[str, tuple[str, ...]] = {
     ),
 }
 
-#: The package's ``__all__`` before the subpackages.
+#: The package's ``__all__`` before the subpackages (much of it is today's too: this is the
+#: frozen contract, not a copy to keep in step).
 OLD_TOP_LEVEL: tuple[str, ...] = (
     "CORRUGATED_140",
     "Contact",

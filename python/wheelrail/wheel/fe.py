@@ -551,6 +551,7 @@ def analyse(
     )
 
 
+# (reason: modes() and analyse() take the same parameters, the one documenting them for both)
 def modes(
     outline,
     *,

@@ -73,7 +73,7 @@ def simulate(
     settle=SETTLE,
     position=0.0,
     moving=True,
-) -> SimulationResult:
+) -> SimulationResult:  # reason for > 150 lines: the docstring (117) documents every option
     """Simulate the coupled vertical/lateral wheel/rail interaction under a roughness input.
 
     Parameters

@@ -492,7 +492,7 @@ def impact_study(
     workers=None,
     position=None,
     **simulate_options,
-) -> ImpactStudy:
+) -> ImpactStudy:  # reason for > 150 lines: the docstring (71) documents every option
     """Run one defect at many speeds and tabulate the impact (one row per speed).
 
     At each speed V the contact is driven by the defect's wheel-centre trajectory (or, with

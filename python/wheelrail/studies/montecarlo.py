@@ -254,7 +254,7 @@ def ensemble(
     window="hann",
     position=0.0,
     moving=True,
-) -> EnsembleResult:  # reason for > 150 lines: the docstring (107) documents every option
+) -> EnsembleResult:  # reason for > 150 lines: the docstring (112) documents every option
     """Run ``n`` random roughness realisations and return their statistics (Monte Carlo).
 
     Realisation ``i`` is :func:`wheelrail.simulate` under the roughness

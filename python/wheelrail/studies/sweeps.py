@@ -367,7 +367,7 @@ def sweep(
     workers=None,
     executor=None,
     progress=False,
-) -> SweepResult:  # reason for > 150 lines: the docstring (76) documents every option
+) -> SweepResult:  # reason for > 150 lines: the docstring (82) documents every option
     """Run ``n`` roughness realisations at every point of a parameter grid.
 
     Parameters

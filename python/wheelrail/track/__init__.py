@@ -11,6 +11,7 @@ sleepers with its modes and the moving contact over them.
 :mod:`.discrete`        the rail on discrete sleepers
 :mod:`.discrete_modes`  its modes for modal superposition
 :mod:`.viscous`         its causal (viscous) damping
+:mod:`.resonances`      its support resonances and pinned-pinned frequencies
 :mod:`.moving`          the moving contact's modal data for the kernel
 ======================  ===========================================================
 """

@@ -51,8 +51,9 @@ from ._discrete_fe import assemble
 from ._timoshenko import point_flexibility, shape_functions
 from .discrete_modes import TrackModes, _positions
 from .receptance import TrackParameters
+from .resonances import pinned_pinned_frequency, support_resonances
 from .statespace import DENSE_MAX_DOF, StateSpaceModes, quadratic_modes
-from .viscous import ViscousDamping, support_resonances
+from .viscous import ViscousDamping
 
 __all__ = [
     "DEFAULT_ELEMENTS_PER_BAY",
@@ -765,43 +766,3 @@ class DiscreteTrack:
         )
         self._cache[key] = result
         return result
-
-
-def pinned_pinned_frequency(
-    params: TrackParameters | None = None,
-    *,
-    spacing: float = 0.6,
-    beam: str = "timoshenko",
-    order: int = 1,
-) -> float:
-    """Natural frequency of one bay as a simply supported beam, Hz (``order`` half-waves).
-
-    Euler-Bernoulli: ``(pi/L)^2 sqrt(EI / (rho A)) / (2 pi)``.  Timoshenko: the lower root of
-    ``(kGA k^2 - rho A w^2)(EI k^2 + kGA - rho I w^2) = (kGA k)^2`` with ``k = order pi / L`` (the
-    simply supported Timoshenko beam, e.g. Han, Benaroya & Wei, J. Sound Vib. 225, 1999).  On
-    point supports that do not resist rotation this is the upper edge of the rail's first
-    propagation band, whose mode has nodes at every sleeper (the pinned-pinned resonance).
-
-    Examples
-    --------
-    >>> round(pinned_pinned_frequency()), round(pinned_pinned_frequency(beam="euler-bernoulli"))
-    (1060, 1427)
-    >>> round(pinned_pinned_frequency(order=2)), round(pinned_pinned_frequency(order=3))
-    (2816, 4578)
-    """
-    p = TrackParameters() if params is None else params
-    L = _positive("spacing", spacing)
-    k = _integer("order", order, 1) * math.pi / L
-    EI, rhoA = p.E * p.I, p.rho * p.A
-    if beam == "euler-bernoulli":
-        return k * k * math.sqrt(EI / rhoA) / (2.0 * math.pi)
-    if beam != "timoshenko":
-        raise validation.error("beam", f"must be one of timoshenko, euler-bernoulli; got {beam!r}")
-    kGA, rhoI = p.kappa * p.G * p.A, p.rho * p.I
-    # a W^2 + b W + c = 0 in W = w^2
-    a = rhoA * rhoI
-    b = -(rhoA * (EI * k * k + kGA) + rhoI * kGA * k * k)
-    c = kGA * k * k * (EI * k * k + kGA) - (kGA * k) ** 2
-    disc = math.sqrt(b * b - 4.0 * a * c)
-    w2 = 2.0 * c / (-b + disc)  # the smaller root, without cancellation
-    return math.sqrt(w2) / (2.0 * math.pi)

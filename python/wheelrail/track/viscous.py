@@ -1,42 +1,14 @@
 """Causal (viscous) damping of the rail on discrete sleepers: the reference frequencies at which
-each element's hysteretic loss is matched by a viscous damper (:class:`ViscousDamping`), and the
-support's two resonances that set the defaults (:func:`support_resonances`)."""
+each element's hysteretic loss is matched by a viscous damper (:class:`ViscousDamping`), with
+defaults set by the track's resonances (:mod:`wheelrail.track.resonances`)."""
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 from .. import _validation as validation
-from .receptance import TrackParameters
 
-__all__ = ["ViscousDamping", "support_resonances"]
-
-
-def support_resonances(params: TrackParameters) -> tuple[float, float]:
-    """The two resonances of the locally reacting support, Hz: ``(track on ballast, rail on pad)``.
-
-    Rail mass ``rho A`` on the pad ``k_pv`` over the sleeper mass ``m_s`` on the ballast
-    ``k_bv`` (all per unit length, Table 1), the two-mass system whose natural frequencies are
-    the roots of ``(k_pv - rho A w^2)(k_pv + k_bv - m_s w^2) = k_pv^2``: 79.6 and 550 Hz for
-    Table 1, the receptance peaks of section 2 ("about 80 Hz, track on ballast; 550 Hz, rail on
-    pads").  The ballast's loss matters most at the lower, where the whole track bounces on it;
-    the pad's at the upper, where the rail bounces on the pads over nearly still sleepers.
-
-    Examples
-    --------
-    >>> [round(x, 1) for x in support_resonances(TrackParameters())]
-    [79.6, 549.6]
-    """
-    mr, ms = params.rho * params.A, params.m_s
-    kp, kb = params.k_pv, params.k_bv
-    a = mr * ms
-    b = -(mr * (kp + kb) + ms * kp)
-    c = kp * kb
-    disc = math.sqrt(b * b - 4.0 * a * c)
-    w2_low = 2.0 * c / (-b + disc)  # the smaller root without cancellation
-    w2_high = (-b + disc) / (2.0 * a)
-    return math.sqrt(w2_low) / (2.0 * math.pi), math.sqrt(w2_high) / (2.0 * math.pi)
+__all__ = ["ViscousDamping"]
 
 
 @dataclass(frozen=True)

@@ -306,14 +306,13 @@ def test_several_receptances_are_named_tuples(tmp_path):
 
 # ------------------------------------------------------------------- typed kernel boundary
 def test_kernel_args_keys_are_what_the_kernel_reads():
-    import typing
 
     from wheelrail import _core
     from wheelrail.simulation._kernel import KernelArgs, KernelContact, kernel_args
 
     args, _ = kernel_args(100e3, 0.01, 38.9, True, None, None, None)
-    assert set(args) == set(typing.get_type_hints(KernelArgs))
-    assert set(args["contact"]) == set(typing.get_type_hints(KernelContact))
+    assert set(args) == set(KernelArgs.__annotations__)  # (keys only: 3.9 cannot evaluate X | Y)
+    assert set(args["contact"]) == set(KernelContact.__annotations__)
     _core.stability_limit(model=args)  # accepted as it is
     for key in KernelArgs.__required_keys__ - {"wheel_modes"}:  # wheel_modes None: rigid
         with pytest.raises(InputError, match=f"^{key}: missing"):

@@ -257,8 +257,9 @@ impl Model {
         // Eq. (7), (11), (13): f_v, k_T, c from the approach d = x_w - x_r - r.
         let cf = self.law.eval(m[XW] - xr - r);
         let (fl, flw) = if self.lateral {
-            // Eq. (8a-b); (8c) holds because k_T = c = 0 when f_v = 0.
-            (cf.kt * (m[YM] - yr), cf.c * (m[VYW] - m[VM]))
+            // Eq. (8a-b), saturated at mu f_v if a friction coefficient is set
+            // (ContactLaw::tangential); (8c) holds because k_T = c = 0 when f_v = 0.
+            self.law.tangential(&cf, m[YM] - yr, m[VYW] - m[VM])
         } else {
             (0.0, 0.0)
         };
@@ -296,7 +297,8 @@ impl Model {
         let xwc = m[XW] + w.x;
         let cf = self.law.eval(xwc - xr - r);
         let (fl, flw) = if self.lateral {
-            (cf.kt * (m[YM] - yr), cf.c * ((m[VYW] + w.vy) - m[VM]))
+            self.law
+                .tangential(&cf, m[YM] - yr, (m[VYW] + w.vy) - m[VM])
         } else {
             (0.0, 0.0)
         };
@@ -360,7 +362,8 @@ impl Model {
     /// The Jacobian of the right-hand side at the static equilibrium (dense), from the contact
     /// laws linearised there: df_v = k_H dd, df_l = k_T (dy_m - dy_r), df'_l = c (dv_w - dv_m).
     /// (The static relative lateral displacement and velocity are zero, so the variations of k_T
-    /// and c do not enter to first order.)
+    /// and c do not enter to first order; nor does a friction coefficient: the saturated laws'
+    /// slopes at zero are k_T and c, [`crate::contact::saturate`].)
     pub fn static_jacobian(&self) -> nalgebra::DMatrix<f64> {
         with_dynamics!(self, t => self.jacobian_with(t))
     }

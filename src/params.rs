@@ -115,6 +115,11 @@ impl ModelParams {
             ],
         );
         k.push(c.creep_law as u64);
+        // The friction coefficient: 0 for none (the paper's law), then its bits.
+        match c.friction {
+            None => k.push(0),
+            Some(mu) => k.extend([1, mu.to_bits()]),
+        }
         let o = &self.op;
         list(&mut k, &[o.load, o.offset, o.speed]);
         k.push(u64::from(o.lateral));

@@ -58,12 +58,72 @@ pub trait Vector<const N: usize>:
     fn bits(self) -> u32;
     /// self * a + b with a single rounding per lane (IEEE fusedMultiplyAdd).
     fn mul_add(self, a: Self, b: Self) -> Self;
+    /// The correctly rounded quotient self / o lane-wise (as the scalar `/`).
+    fn div(self, o: Self) -> Self;
     /// The `N` values.
     #[inline(always)]
     fn to_array(self) -> [f64; N] {
         let mut a = [0.0; N];
         self.store(&mut a);
         a
+    }
+}
+
+/// One lane: the scalar f64 as a [`Vector`], so that lane-wise code written once (the creep
+/// force's saturation, [`crate::contact::saturate`]) serves the scalar loops with the same
+/// operations. A mask is an f64 whose bits are all ones or all zeros, as for the wider types.
+impl Vector<1> for f64 {
+    #[inline(always)]
+    fn splat(x: f64) -> f64 {
+        x
+    }
+    #[inline(always)]
+    fn load(x: &[f64; 1]) -> f64 {
+        x[0]
+    }
+    #[inline(always)]
+    fn store(self, x: &mut [f64; 1]) {
+        x[0] = self;
+    }
+    #[inline(always)]
+    fn gt(self, o: f64) -> f64 {
+        mask(self > o)
+    }
+    #[inline(always)]
+    fn lt(self, o: f64) -> f64 {
+        mask(self < o)
+    }
+    #[inline(always)]
+    fn select(self, a: f64, b: f64) -> f64 {
+        if self.to_bits() >> 63 == 1 {
+            a
+        } else {
+            b
+        }
+    }
+    #[inline(always)]
+    fn or(self, o: f64) -> f64 {
+        f64::from_bits(self.to_bits() | o.to_bits())
+    }
+    #[inline(always)]
+    fn abs(self) -> f64 {
+        f64::abs(self)
+    }
+    #[inline(always)]
+    fn sqrt(self) -> f64 {
+        f64::sqrt(self)
+    }
+    #[inline(always)]
+    fn bits(self) -> u32 {
+        (self.to_bits() >> 63) as u32
+    }
+    #[inline(always)]
+    fn mul_add(self, a: f64, b: f64) -> f64 {
+        f64::mul_add(self, a, b)
+    }
+    #[inline(always)]
+    fn div(self, o: f64) -> f64 {
+        self / o
     }
 }
 
@@ -147,6 +207,11 @@ impl Vector<4> for wide::f64x4 {
     fn sqrt(self) -> Self {
         let a = self.to_array();
         wide::f64x4::from(a.map(f64::sqrt))
+    }
+    #[inline(always)]
+    fn div(self, o: Self) -> Self {
+        let (a, b) = (self.to_array(), o.to_array());
+        wide::f64x4::from(std::array::from_fn::<f64, 4, _>(|i| a[i] / b[i]))
     }
     #[inline(always)]
     fn bits(self) -> u32 {
@@ -269,6 +334,10 @@ mod avx {
         #[inline(always)]
         fn sqrt(self) -> Avx {
             unsafe { Avx(_mm256_sqrt_pd(self.0)) }
+        }
+        #[inline(always)]
+        fn div(self, o: Avx) -> Avx {
+            unsafe { Avx(_mm256_div_pd(self.0, o.0)) }
         }
         #[inline(always)]
         fn bits(self) -> u32 {

@@ -82,6 +82,11 @@ pub fn stability_limit(model: &Model) -> Result<(f64, Complex<f64>)> {
 
 impl Model {
     /// Refuse `dt` if it is outside the RK4 stability region of the linearised system.
+    ///
+    /// With a friction coefficient the tangential forces saturate ([`crate::contact::saturate`]):
+    /// the creep force's local damping c (1 - u/3)^2 never exceeds c, nor the spring's local
+    /// stiffness k_T, which this check (and the step guard's small-mass test, `Model::guard`)
+    /// takes at their full values, so the check stays valid (conservative) for the saturating law.
     pub fn check_step(&self, dt: f64) -> Result<()> {
         // The limit depends on the model alone: computed once per model (and its clones, such as
         // the binding's cached one; ~0.5 ms of a 6 ms paper-case run), failures not kept.

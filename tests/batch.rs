@@ -346,3 +346,61 @@ fn bad_batches_are_refused_by_name() {
     let e = out[0].as_ref().unwrap_err().to_string();
     assert!(e.starts_with("roughness: needs at least 2 samples"), "{e}");
 }
+
+#[test]
+fn lanes_reproduce_the_scalar_kernel_with_a_saturating_creep_force() {
+    // The creep force saturated at mu f_v (Contact::friction): the lanes run the same saturation
+    // (one function, ContactLaw::creep_lanes) as the scalar loop, so bit for bit again, with
+    // lanes that saturate, lose contact or do neither (checked on the scalar runs below).
+    let amps = [2e-6, 150e-6, 8e-6, 300e-6, 200e-6, 1e-6, 100e-6, 5e-6];
+    let lanes: Vec<Vec<f64>> = amps
+        .iter()
+        .enumerate()
+        .map(|(l, a)| roughness(*a, l as u64))
+        .collect();
+    let contact = Contact {
+        friction: Some(0.3),
+        ..Contact::default()
+    };
+    for offset in [0.010, 0.030] {
+        let op = Operating {
+            offset,
+            ..Operating::default()
+        };
+        let m = Model::new(
+            &TrackModel::paper(Realisation::Modal),
+            &Wheel::default(),
+            &contact,
+            &op,
+        )
+        .unwrap();
+        // Some lane saturates (|f'_l| at mu f_v to 1 %), and some lane never comes near it.
+        let near = |r: &[f64]| {
+            let (res, obs, _) = scalar(&m, r, &RunOptions::default());
+            assert!(res.is_ok());
+            let s = &obs.inner;
+            s.lateral_force_wheel()
+                .iter()
+                .zip(s.vertical_force())
+                .filter(|(_, v)| **v > 1e3)
+                .map(|(f, v)| f.abs() / (0.3 * v))
+                .fold(0.0, f64::max)
+        };
+        let peaks: Vec<f64> = lanes.iter().map(|r| near(r)).collect();
+        assert!(
+            peaks.iter().any(|p| *p > 0.99),
+            "offset {offset}: {peaks:?}"
+        );
+        assert!(peaks.iter().any(|p| *p < 0.5), "offset {offset}: {peaks:?}");
+        for (portable_simd, avx512) in [(true, false), (false, false), (false, true)] {
+            let opts = RunOptions {
+                portable_simd,
+                avx512,
+                ..RunOptions::default()
+            };
+            let what = format!("friction 0.3, offset {offset}, portable {portable_simd}");
+            let ok = check_batch(&what, &m, &lanes, &opts);
+            assert!(ok.iter().all(|x| *x), "{what}: {ok:?}");
+        }
+    }
+}

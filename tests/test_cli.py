@@ -278,7 +278,10 @@ def test_every_command_shares_the_model_options():
     case = {o for o in simulate if o[0] in ("--load", "--offset", "--lateral", "--no-lateral")}
     discrete = {o for o in simulate if o[0] in ("--sleepers", "--end-bays", "--position")}
     assert len(case) == 4 and len(discrete) == 3
-    assert reproduce == simulate - case - discrete
+    # reproduce runs the paper's creep law (--friction none), the others the package's default.
+    paper = {("--friction", "None")}
+    assert reproduce - paper == simulate - case - discrete - {("--friction", "0.3")}
+    assert paper <= reproduce
     for name in ("simulate", "ensemble"):
         assert parser.parse_args([name, "--out", "x", "--no-lateral"]).lateral is False
 

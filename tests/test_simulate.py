@@ -106,7 +106,10 @@ def reference_simulation(r, dt, *, load=100e3, offset=0.010, speed=wr.paper.SPEE
 def test_agrees_with_an_independent_numpy_rk4(realisation, offset):
     r = broadband(400)
     ref = reference_simulation(r, DT, offset=offset)
-    res = simulate(r, DT, offset=offset, track=TrackModel.paper(realisation))
+    # The reference integrates the paper's linear creep law: friction=None.
+    res = simulate(
+        r, DT, offset=offset, track=TrackModel.paper(realisation), contact=Contact(friction=None)
+    )
     # Same equations and RK4; the differences are rounding: the companion states span 1e-10 ...
     # 1e45 and the static state is solved differently (np.linalg.solve vs closed form), which
     # costs ~1e-10 of f_v. 1e-8 relative to each force's range still catches any wrong term
@@ -173,8 +176,9 @@ def test_deterministic_bit_for_bit():
 
 def test_lateral_switch_zeroes_the_lateral_interaction():
     r = wr.generate(wr.CORRUGATED_140, DT, 0.05, seed=3, fade_in=0.005)
-    on = simulate(r, DT, offset=0.03)
-    off = simulate(r, DT, offset=0.03, lateral=False)
+    paper = Contact(friction=None)  # the paper's Figure 12 finding, with the paper's creep law
+    on = simulate(r, DT, offset=0.03, contact=paper)
+    off = simulate(r, DT, offset=0.03, lateral=False, contact=paper)
     assert np.all(off.lateral_force == 0) and np.all(off.lateral_force_wheel == 0)
     assert np.all(off.wheel_lateral == off.wheel_lateral[0])
     # Section 5, Figure 12: without the lateral force the rail moves much more laterally, while

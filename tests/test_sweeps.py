@@ -82,9 +82,11 @@ def test_simulate_reproduces_the_statistics_of_a_grid_point(res):
             centres, levels = third_octave(x, ens.dt, reference=reference, **window)
             np.testing.assert_array_equal(res.band_centres, centres)
             # Different FFTs (the kernel's complex FFT of pairs, scipy's real FFT): <= 1.4e-10
-            # dB measured in tests/test_ensemble.py; 1e-8 dB still catches one line more or
-            # less in a band (> 1e-3 dB).
-            np.testing.assert_allclose(res.band_levels[name][idx][i], levels, rtol=0, atol=1e-8)
+            # dB measured in tests/test_ensemble.py; up to ~2e-8 dB in bands ~180 dB below the
+            # peak (a realisation without loss of contact under the bounded creep law: the
+            # rounding, relative to the peak, is 1e-16 x 10^(180/20)); 1e-6 dB still catches
+            # one line more or less in a band (> 1e-3 dB).
+            np.testing.assert_allclose(res.band_levels[name][idx][i], levels, rtol=0, atol=1e-6)
 
 
 # ----------------------------------------------------------------------------- seeds

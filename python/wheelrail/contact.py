@@ -1,6 +1,7 @@
 """The wheel/rail contact's parameters: the Hertz constant, the lateral contact spring, creep
 damper and small mass (Wu & Thompson 2002, eq. 5-13), as a frozen dataclass with the paper's
-values as defaults.
+values as defaults, and the friction coefficient that bounds the creep force (default
+:data:`FRICTION`; ``None`` is the paper's unbounded linear creep law).
 
 Examples
 --------
@@ -16,12 +17,18 @@ from dataclasses import dataclass
 from ._frozen import Replace
 from .paper import CONTACT
 
-__all__ = ["Contact", "CREEP_LAWS"]
+__all__ = ["Contact", "CREEP_LAWS", "FRICTION"]
 
 #: Creep damper laws: ``"simplified"`` is eq. (13), c = E^(1/3) f_v^(2/3) / V;
 #: ``"hertz"`` is eq. (12), c = E a b C22 / (2 (1 + nu) V), with the Hertz semi-axes a = b of a
 #: circular contact of effective radius ``wheel_radius``.
 CREEP_LAWS = ("simplified", "hertz")
+
+#: The default friction coefficient mu that bounds the creep force by mu f_v: 0.3, a typical dry
+#: wheel/rail adhesion coefficient (Thompson, *Railway Noise and Vibration*, 2009; Iwnicki (ed.),
+#: *Handbook of Railway Vehicle Dynamics*, 2006: about 0.2-0.5 dry, lower when wet or
+#: contaminated).  ``docs/model.md`` ("Creep force saturation") gives the law and its effect.
+FRICTION = 0.3
 
 
 @dataclass(frozen=True)
@@ -52,12 +59,21 @@ class Contact(Replace):
     wheel_radius : float
         r_w, m, the effective radius of the circular Hertz contact for the ``"hertz"`` law
         (paper: 0.46 m).
+    friction : float or None
+        mu, the friction coefficient bounding the creep force by mu f_v (Shen-Hedrick-Elkins
+        saturation of the linear law of eq. 8b: F = F_lin (1 - u/3 + u^2/27) with
+        u = |F_lin| / (mu f_v) < 3, mu f_v sign(F_lin) beyond; Shen, Hedrick & Elkins 1983,
+        after Vermeulen & Johnson 1964).  Default 0.3 (:data:`FRICTION`, dry rail; 0.2-0.5 is
+        the usual range); ``None`` is the paper's unbounded linear law, which
+        :func:`wheelrail.reproduce` runs.  Equal to the paper's law at small creepage.
 
     Examples
     --------
     >>> c = Contact(creep_law="hertz")
-    >>> c.creep_law, c.head_height
-    ('hertz', 0.0395)
+    >>> c.creep_law, c.head_height, c.friction
+    ('hertz', 0.0395, 0.3)
+    >>> Contact(friction=None).friction is None  # the paper's unbounded creep law
+    True
     """
 
     hertz_constant: float = CONTACT["C_H"]
@@ -69,3 +85,4 @@ class Contact(Replace):
     creep_law: str = "simplified"
     creep_coefficient: float = CONTACT["C22"]
     wheel_radius: float = CONTACT["r_w"]
+    friction: float | None = FRICTION

@@ -116,7 +116,10 @@ impl Model {
         let kt = contact.select(S::splat(self.law.kt) * sq, zero);
         let c = contact.select(S::splat(self.law.c) * d, zero);
         let (fl, flw) = if self.lateral {
-            (kt * (m[YM] - yr), c * (m[VYW] - m[VM]))
+            // Eq. (8a-b) through ContactLaw::tangential_lanes (the scalar loops'
+            // ContactLaw::tangential on lanes: saturated at mu f_v if friction is set).
+            self.law
+                .tangential_lanes::<S, BATCH>(fv, kt, c, m[YM] - yr, m[VYW] - m[VM])
         } else {
             (zero, zero)
         };

@@ -85,6 +85,15 @@ fn new(
         .ok_or_else(|| input_err("contact.creep_law", "missing"))?
         .extract::<String>()?;
     let creep_law = creep_law(&law).map_err(to_py)?;
+    // mu, or None (the paper's unbounded creep law).
+    let friction = match contact.get_item("friction")? {
+        None => return Err(input_err("contact.friction", "missing")),
+        Some(v) if v.is_none() => None,
+        Some(v) => Some(
+            v.extract::<f64>()
+                .map_err(|e| input_err("contact.friction", e))?,
+        ),
+    };
     Ok(ModelParams {
         track: TrackModel {
             vertical,
@@ -108,6 +117,7 @@ fn new(
             creep_law,
             creep_coefficient: get("creep_coefficient")?,
             wheel_radius: get("wheel_radius")?,
+            friction,
         },
         op,
     })

@@ -108,6 +108,10 @@ impl<T: Vector<4>> Vector<8> for Pair<T> {
         Pair(self.0.sqrt(), self.1.sqrt())
     }
     #[inline(always)]
+    fn div(self, o: Self) -> Self {
+        Pair(self.0.div(o.0), self.1.div(o.1))
+    }
+    #[inline(always)]
     fn bits(self) -> u32 {
         self.0.bits() | (self.1.bits() << 4)
     }
@@ -216,6 +220,10 @@ mod avx512 {
         #[inline(always)]
         fn sqrt(self) -> Avx512 {
             unsafe { Avx512(_mm512_sqrt_pd(self.0)) }
+        }
+        #[inline(always)]
+        fn div(self, o: Avx512) -> Avx512 {
+            unsafe { Avx512(_mm512_div_pd(self.0, o.0)) }
         }
         #[inline(always)]
         fn bits(self) -> u32 {

@@ -60,6 +60,8 @@ _CONTACT_HELP = {
     "creep_law": "creep damper law: simplified = eq. (13), hertz = eq. (12)",
     "creep_coefficient": "C22, Kalker's lateral creepage coefficient, for --creep-law hertz",
     "wheel_radius": "r_w, wheel radius for the hertz creep law, m",
+    "friction": "mu, the friction coefficient bounding the creep force by mu f_v "
+    "(Shen-Hedrick-Elkins saturation), in (0, 2]; 'none' for the paper's unbounded linear law",
 }
 
 
@@ -93,6 +95,19 @@ def finite_number(text: str) -> float:
     if not math.isfinite(value):
         raise argparse.ArgumentTypeError(f"expected a finite number, got {text!r}")
     return value
+
+
+def friction_value(text: str) -> float | None:
+    """A friction coefficient, or None for ``none`` (the paper's unbounded creep law).
+
+    Examples
+    --------
+    >>> friction_value("0.3"), friction_value("none")
+    (0.3, None)
+    """
+    if text.strip().lower() == "none":
+        return None
+    return finite_number(text)
 
 
 def number_pair(text: str) -> tuple[float, float]:
@@ -235,6 +250,7 @@ def add_model_options(
     speed: bool = True,
     axes: bool = False,
     sleepers: bool = False,
+    paper_contact: bool = False,
 ) -> None:
     """Add the model options shared by every command to ``p``.
 
@@ -249,6 +265,8 @@ def add_model_options(
     ``args.axes``.
     ``sleepers=True`` (the commands that take a :class:`~wheelrail.DiscreteTrack`) adds
     ``--sleepers N_BAYS``, ``--end-bays`` and ``--position``.
+    ``paper_contact=True`` (``wheelrail reproduce``) makes ``--friction`` default to ``none``,
+    the paper's unbounded creep law.
 
     Examples
     --------
@@ -306,6 +324,13 @@ def add_model_options(
             c.add_argument(
                 option, choices=CREEP_LAWS, default=f.default,
                 help=f"{_CONTACT_HELP[f.name]} (default: {f.default})",
+            )  # fmt: skip
+        elif f.name == "friction":
+            default = None if paper_contact else f.default
+            shown = "none, the paper's model" if default is None else f"{default:g}"
+            c.add_argument(
+                option, type=friction_value, default=default, metavar="MU",
+                help=f"{_CONTACT_HELP[f.name]} (default: {shown})",
             )  # fmt: skip
         else:
             c.add_argument(

@@ -86,7 +86,7 @@ def _add_reproduce(sub) -> argparse.ArgumentParser:
         "how they change f_v, f_l and y_r (wheel_comparison.md, wheel_flexible_spectra.png)",
     )  # fmt: skip
     rep.add_argument("--quiet", action="store_true", help="no progress on stderr")
-    add_model_options(rep, case=False)
+    add_model_options(rep, case=False, paper_contact=True)
     return rep
 
 

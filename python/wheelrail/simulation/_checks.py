@@ -17,6 +17,7 @@ from .._validation import (
     one_of,
     poisson_ratio,
     positive,
+    real,
     speed,
 )
 from ..contact import CREEP_LAWS, Contact
@@ -26,6 +27,7 @@ from ..wheel.parameters import DEFAULT_RADIUS, Wheel
 __all__ = [
     "DISCRETE_TAKERS",
     "contact",
+    "friction",
     "model",
     "radius",
     "refuse_discrete",
@@ -56,7 +58,19 @@ def contact(value: Any) -> Contact:
     positive("contact.lateral_stiffness_ratio", c.lateral_stiffness_ratio)
     positive("contact.creep_coefficient", c.creep_coefficient)
     positive("contact.wheel_radius", c.wheel_radius)
+    friction("contact.friction", c.friction)
     return c
+
+
+def friction(name: str, value: Any) -> float | None:
+    """None (the paper's unbounded creep law) or a friction coefficient, finite in (0, 2]
+    (``Contact::validate``)."""
+    if value is None:
+        return None
+    mu = real(name, value)
+    if not (0.0 < mu <= 2.0):
+        raise error(name, f"expected None or a friction coefficient in (0, 2], got {value!r}")
+    return mu
 
 
 def radius(w: Wheel, c: Contact) -> Contact:

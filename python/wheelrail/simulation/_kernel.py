@@ -23,7 +23,8 @@ from .result import OUTPUTS, SimulationResult, settle_index
 
 class KernelContact(TypedDict):
     """The contact's constants as the kernel reads them (``src/python.rs``): the fields of
-    :class:`~wheelrail.Contact`, floats but for the creep law's name."""
+    :class:`~wheelrail.Contact`, floats but for the creep law's name and the friction
+    coefficient (None: the paper's unbounded creep law)."""
 
     hertz_constant: float
     youngs_modulus: float
@@ -34,6 +35,7 @@ class KernelContact(TypedDict):
     creep_law: str
     creep_coefficient: float
     wheel_radius: float
+    friction: float | None
 
 
 class KernelArgs(TypedDict):
@@ -111,7 +113,7 @@ def _layout(load, offset, speed, lateral, track, wheel, contact) -> KernelArgs:
     )
     contact_constants: Any = {
         f.name: getattr(contact, f.name)
-        if f.name == "creep_law"
+        if f.name == "creep_law" or getattr(contact, f.name) is None
         else float(getattr(contact, f.name))
         for f in fields(contact)
     }

@@ -36,6 +36,7 @@ import numpy as np
 from .. import _validation as validation
 from .._core import __version__
 from .._parallel import Progress
+from ..contact import FRICTION, Contact
 from ..excitation.roughness import CORRUGATED_140, RoughnessSpectrum
 from ..excitation.synthesis import generate
 from ..paper import SPEED
@@ -46,7 +47,7 @@ from ..simulation.run import simulate
 from ..track.model import TrackModel
 from .findings import SPECTRUM_BANDS, Finding, band_spectra, evaluate_findings, jsonable
 
-__all__ = ["reproduce", "Reproduction", "run_cases", "write_summary"]
+__all__ = ["reproduce", "Reproduction", "run_cases", "saturation_effect", "write_summary"]
 
 
 def _null_progress() -> Progress:
@@ -86,7 +87,8 @@ def run_cases(
         Default :data:`CASES`.
     progress : Progress, optional
     track, wheel, contact : optional
-        The model, as for :func:`wheelrail.simulate` (default: the paper's).
+        The model, as for :func:`wheelrail.simulate` (default: the paper's, with its unbounded
+        creep law, ``Contact(friction=None)``).
 
     Returns
     -------
@@ -104,6 +106,7 @@ def run_cases(
     (50000.0, (5001,))
     """
     progress = progress or _null_progress()
+    contact = Contact(friction=None) if contact is None else contact
     spectrum = CORRUGATED_140 if spectrum is None else spectrum
     roughness = generate(spectrum, dt, duration, speed=speed, seed=seed, fade_in=fade_in)
     results = {}
@@ -139,10 +142,77 @@ def _case_statistics(result: SimulationResult, settle: float) -> dict:
     }
 
 
+def saturation_effect(
+    results: dict[str, SimulationResult],
+    saturated: dict[str, SimulationResult],
+    settle: float = DEFAULT_SETTLE,
+) -> dict:
+    """What the creep force's friction saturation changes in each case: ``{case.key: {...}}``
+    with the peak |f_l| and rms f_l (N) after settling, and the wheel's lateral drift (m, the
+    largest |y_w| of the run), ``"linear"`` from ``results`` (the paper's law) and
+    ``"saturated"`` from ``saturated`` (the same cases and roughness with a friction
+    coefficient).
+
+    Examples
+    --------
+    >>> _, linear = run_cases(dt=4e-6, duration=0.03)
+    >>> _, bounded = run_cases(dt=4e-6, duration=0.03, contact=Contact(friction=0.3))
+    >>> effect = saturation_effect(linear, bounded)
+    >>> sorted(effect["d30_w100"])
+    ['linear', 'saturated']
+    >>> e = effect["d30_w100"]
+    >>> e["saturated"]["max_abs_lateral_force_N"] <= e["linear"]["max_abs_lateral_force_N"]
+    True
+    """
+    out = {}
+    for c in CASES:
+        pair = {}
+        for which, r in (("linear", results[c.key]), ("saturated", saturated[c.key])):
+            part = settled(r, settle)
+            fl = r.series("lateral_force")[part]
+            pair[which] = {
+                "max_abs_lateral_force_N": float(np.max(np.abs(fl))),
+                "rms_lateral_force_N": float(np.sqrt(np.mean(fl**2))),
+                "max_abs_wheel_lateral_m": float(np.max(np.abs(r.series("wheel_lateral")))),
+            }
+        out[c.key] = pair
+    return out
+
+
+def _saturation_line(effect: dict, friction: float) -> str:
+    """The summary's line on the friction saturation (:func:`saturation_effect`)."""
+    parts = []
+    for c in CASES:
+        if c.lateral:
+            a, b = effect[c.key]["linear"], effect[c.key]["saturated"]
+            parts.append(
+                f"{c.label}: peak |f_l| {a['max_abs_lateral_force_N'] / 1e3:.2f} -> "
+                f"{b['max_abs_lateral_force_N'] / 1e3:.2f} kN, rms f_l "
+                f"{a['rms_lateral_force_N'] / 1e3:.2f} -> {b['rms_lateral_force_N'] / 1e3:.2f} kN, "
+                f"wheel drift {a['max_abs_wheel_lateral_m'] * 1e3:.3f} -> "
+                f"{b['max_abs_wheel_lateral_m'] * 1e3:.3f} mm"
+            )
+    return (
+        f"**Friction saturation.** These cases run the paper's unbounded linear creep law "
+        f"(`Contact(friction=None)`); the package's default bounds the creep force by mu f_v "
+        f"with mu = {friction:g} (docs/model.md). Under the same roughness it changes: "
+        + "; ".join(parts)
+        + " (the lateral-force-off case is unchanged)."
+    )
+
+
 def write_summary(
-    out_dir, findings: list[Finding], parameters: dict, results: dict[str, SimulationResult]
+    out_dir,
+    findings: list[Finding],
+    parameters: dict,
+    results: dict[str, SimulationResult],
+    saturation: dict | None = None,
 ) -> tuple[str, str]:
     """Write ``summary.md`` and ``summary.json`` in ``out_dir``; return their paths.
+
+    ``saturation``: optionally :func:`saturation_effect` of these results, reported as an extra
+    line (and under ``"friction_saturation"`` in the JSON); ``parameters["saturation_friction"]``
+    is then the friction coefficient it used.
 
     Examples
     --------
@@ -165,6 +235,8 @@ def write_summary(
         "total": len(findings),
         "cases": jsonable(cases),
     }
+    if saturation is not None:
+        data["friction_saturation"] = jsonable(saturation)
     json_path = os.path.join(out_dir, "summary.json")
     with open(json_path, "w", encoding="utf-8") as handle:
         json.dump(data, handle, indent=2)
@@ -208,6 +280,8 @@ def write_summary(
             f"{s['max_abs_lateral_force_N'] / 1e3:.2f} | {s['std_lateral_force_N'] / 1e3:.2f} | "
             f"{100 * s['contact_loss_fraction']:.2f} % | {s['contact_loss_events']} |"
         )
+    if saturation is not None:
+        lines += ["", _saturation_line(saturation, p.get("saturation_friction", FRICTION))]
     md_path = os.path.join(out_dir, "summary.md")
     with open(md_path, "w", encoding="utf-8") as handle:
         handle.write("\n".join(lines) + "\n")
@@ -282,8 +356,12 @@ def reproduce(
     progress : bool or Progress
         Progress on stderr (default: silent).
     speed, track, wheel, contact : optional
-        V (m/s) and the model, as for :func:`wheelrail.simulate` (default: the paper's); the
-        offsets, loads and lateral switches are those of :data:`CASES`.
+        V (m/s) and the model, as for :func:`wheelrail.simulate` (default: the paper's, with its
+        unbounded linear creep law, ``Contact(friction=None)``); the offsets, loads and lateral
+        switches are those of :data:`CASES`.  With the paper's creep law, the cases are run a
+        second time with the creep force saturated at mu = :data:`~wheelrail.contact.FRICTION`
+        (the package's default contact), and the summary reports what that changes
+        (:func:`saturation_effect`).
 
     Returns
     -------
@@ -330,7 +408,7 @@ def reproduce(
             "(wheelrail.plot.discrete.plot_discrete_paper_case draws the Figure 8 case there)",
         ),
         _checks.wheel(wheel),
-        _checks.contact(contact),
+        _checks.contact(Contact(friction=None) if contact is None else contact),
     )
     figs: ModuleType | None = None
     if figures:
@@ -340,7 +418,10 @@ def reproduce(
         figs = figures_module
     out_dir = os.fspath(out_dir)
     os.makedirs(out_dir, exist_ok=True)
-    n_steps = len(CASES) + 2 + (len(figs.FIGURES) if figs is not None else 0)
+    compare = contact.friction is None
+    n_steps = (
+        len(CASES) * (2 if compare else 1) + 2 + (len(figs.FIGURES) if figs is not None else 0)
+    )
     if isinstance(progress, Progress):
         bar = progress
     else:
@@ -352,6 +433,14 @@ def reproduce(
     )  # fmt: skip
     for r in results.values():  # fail before writing anything if settle is too long
         settled(r, settle)
+    saturation = None
+    if compare:  # the same cases and roughness with the package's default, bounded creep law
+        _, saturated = run_cases(
+            seed=seed, dt=dt, duration=duration, spectrum=spectrum, fade_in=fade_in,
+            progress=bar, speed=speed, track=track, wheel=wheel,
+            contact=contact.replace(friction=FRICTION),
+        )  # fmt: skip
+        saturation = saturation_effect(results, saturated, settle)
     bar.step("analysing: spectra and findings")
     spectra = {key: band_spectra(r, settle=settle) for key, r in results.items()}
     findings = evaluate_findings(results, settle=settle, spectra=spectra)
@@ -367,6 +456,8 @@ def reproduce(
         "spectrum_bands_hz": list(SPECTRUM_BANDS),
         "figure_window_s": [settle, round(settle + WINDOW, 12)],
         "wheel_modes": 0 if wheel is None or wheel.modes is None else len(wheel.modes),
+        "friction": contact.friction,
+        **({} if saturation is None else {"saturation_friction": FRICTION}),
     }
     repro = Reproduction(roughness, results, spectra, findings, parameters)
     bar.step("writing .npz and summaries")
@@ -374,7 +465,7 @@ def reproduce(
         path = os.path.join(out_dir, f"case_{case.key}.npz")
         results[case.key].to_npz(path)
         repro.files.append(path)
-    repro.files.extend(write_summary(out_dir, findings, parameters, results))
+    repro.files.extend(write_summary(out_dir, findings, parameters, results, saturation))
     if figs is not None:
         repro.files.extend(figs.write_figures(out_dir, repro, spectrum=spectrum, progress=bar))
     if not isinstance(progress, Progress):

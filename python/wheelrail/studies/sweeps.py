@@ -52,6 +52,7 @@ from .. import _validation as validation
 from .._parallel import available_cores, gather, progress_bar
 from ..contact import CREEP_LAWS, Contact
 from ..excitation.roughness import CORRUGATED_140
+from ..simulation import _checks
 from ..simulation._kernel import kernel_args
 from ..simulation.run import simulate
 from ..track.discrete import DiscreteTrack
@@ -82,6 +83,7 @@ _CONTACT_UNITS = {
     "creep_law": "",
     "creep_coefficient": "1",
     "wheel_radius": "m",
+    "friction": "1",
 }
 
 
@@ -193,6 +195,8 @@ def _axis(name, values) -> _Axis:
         items = [validation.boolean(name, v) for v in items]
     elif name == "contact.creep_law":
         items = [validation.one_of(name, v, CREEP_LAWS) for v in items]
+    elif name == "contact.friction":  # None: the paper's unbounded creep law
+        items = [_checks.friction(name, v) for v in items]
     elif name != "track":
         items = [validation.real(name, v) + 0.0 for v in items]  # (+ 0.0: -0.0 is 0.0)
     if name != "track":
@@ -326,6 +330,8 @@ def parse_axis(name: str, text: str) -> list:
         return [words[p.lower()] for p in parts]
     if name == "contact.creep_law":
         return parts
+    if name == "contact.friction" and any(p.lower() == "none" for p in parts):
+        return [None if p.lower() == "none" else float(p) for p in parts]
     try:
         if ":" in text:
             start, stop, step = (float(p) for p in text.split(":"))

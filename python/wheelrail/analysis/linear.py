@@ -6,6 +6,12 @@ lateral contact spring k_T and creep damper c evaluated at f_v = W).  It is the 
 paper cites (Thompson) and an independent check of the time-domain kernel.  The derivation,
 with equation numbers (L1)-(L13) used below, is in ``docs/linear.md``.
 
+The friction bound of the tangential forces (``Contact.friction``, the Shen-Hedrick-Elkins
+saturation F = F_lin (1 - u/3 + u^2/27), u = |F_lin| / (mu f_v); ``docs/model.md``) does not enter:
+linearised at zero creepage (the static state has f_l = f'_l = 0, so u = 0 and dF/dF_lin = 1)
+the saturating laws are the paper's, k_T and c, whatever mu.  The linear model is the kernel's
+small-roughness limit with or without friction.
+
 Conventions: time dependence exp(i omega t) with omega = 2 pi f; x downward, y towards the side of
 positive offset delta; the roughness r enters the Hertz law as written in eq. (7), so a negative r
 is an asperity.  Every transfer function is per metre of roughness.

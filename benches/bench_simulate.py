@@ -245,13 +245,21 @@ def main():
 
     # The implementations are timed interleaved (one call of each per round), so that a slow
     # spell of the shared machine hits them alike and the ratios stay meaningful.
+    # Like for like with numba, which runs the paper's model: the paper's unbounded creep law
+    # (Contact(friction=None)); the package's default, the friction-bounded law, is a line of
+    # its own.
+    paper = wr.Contact(friction=None)
     impls = []
     for real in ("modal", "companion"):
         track = wr.TrackModel.paper(real)
-        wr.simulate(r, DT, track=track)  # warm-up
+        wr.simulate(r, DT, track=track, contact=paper)  # warm-up
         impls.append(
-            (f"wheelrail.simulate ({real})", lambda track=track: wr.simulate(r, DT, track=track))
+            (
+                f"wheelrail.simulate ({real})",
+                lambda track=track: wr.simulate(r, DT, track=track, contact=paper),
+            )
         )
+    impls.append(("wheelrail.simulate (modal, mu=0.3)", lambda: wr.simulate(r, DT)))
     try:
         sim_numba = build_numba()
     except ImportError:
@@ -262,7 +270,7 @@ def main():
         fv_nb, _ = sim_numba(r, DT)  # compiles
         print(f"numba compile + first run: {time.perf_counter() - t0:.2f} s")
         impls.append(("numba RK4 (companion, eq. 3)", lambda: sim_numba(r, DT)))
-        ref = wr.simulate(r, DT, track=wr.TrackModel.paper("companion"))
+        ref = wr.simulate(r, DT, track=wr.TrackModel.paper("companion"), contact=paper)
         err = np.max(np.abs(fv_nb - ref.vertical_force)) / np.max(np.abs(ref.vertical_force))
         print(f"numba vs wheelrail f_v: max relative difference {err:.1e} (same equations)")
     times = [[] for _ in impls]
@@ -278,7 +286,7 @@ def main():
     # loop discarding its results (the rows above, numba's included) gets back from the
     # allocator.  Timed on its own, after the others, as it changes what the allocator holds.
     kept = []
-    t = timeit(lambda: kept.append(wr.simulate(r, DT)), args.repeats)
+    t = timeit(lambda: kept.append(wr.simulate(r, DT, contact=paper)), args.repeats)
     kept.clear()
     rows.append(("wheelrail.simulate (modal, kept)", t))
 
@@ -309,8 +317,7 @@ def main():
         lo = {name: t[0] for name, t in rows}
         print(
             f"numba / wheelrail (modal) by the minima: "
-            f"{lo['numba RK4 (companion, eq. 3)'] / lo['wheelrail.simulate (modal)']:.2f}x "
-            "(issue 15's target: >= 3x, simulate() <= 5 ms)"
+            f"{lo['numba RK4 (companion, eq. 3)'] / lo['wheelrail.simulate (modal)']:.2f}x"
         )
         print(
             f"numba / wheelrail: {numba / med['wheelrail.simulate (modal)']:.2f}x with "

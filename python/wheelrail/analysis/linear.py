@@ -120,19 +120,8 @@ class LinearResponse:
     speed: float
     lateral: bool
 
-    #: The complex responses, in the order of the attributes.
-    RESPONSES: ClassVar[tuple[str, ...]] = (
-        "vertical_force",
-        "lateral_force",
-        "lateral_force_wheel",
-        "wheel_vertical",
-        "rail_vertical",
-        "wheel_lateral",
-        "rail_lateral",
-        "rail_rotation",
-        "wheel_contact_vertical",
-        "wheel_contact_lateral",
-    )
+    #: The complex responses, in the order of the attributes (the module's :data:`RESPONSES`).
+    RESPONSES: ClassVar[tuple[str, ...]] = RESPONSES
 
     def to_pandas(self) -> Any:
         """The responses as a :class:`pandas.DataFrame` of complex columns indexed by
